@@ -27,7 +27,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from flutterbench.cases import get_case  # noqa: E402
 from flutterbench.harness.humen import tracked_modes  # noqa: E402
-from flutterbench.solvers import FlutterProblem, solve  # noqa: E402
+from flutterbench import solve  # noqa: E402
+from flutterbench.cases import build_problem  # noqa: E402
 from flutterbench.structure import assemble, natural_modes  # noqa: E402
 
 
@@ -58,7 +59,7 @@ def main(argv=None):
           f"{np.median(tot):.3f} s ({once()[3]} DOFs, one BLAS thread)")
     if args.no_flutter:
         return 0
-    pb = FlutterProblem.from_case("humen", n_modes=20)
+    pb = build_problem("humen", n_modes=20)
     modes = list(range(1, 21)) if args.all_modes else tracked_modes(pb)
     U = np.arange(0.0, 120.0 + 1e-9, args.step)
     t0 = time.perf_counter()

@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as sla
 
-from flutterbench.solvers.bases import PhysicalBasis
+from flutterbench.solvers.frequency.physical import PhysicalBasis
 
 
 class DenseStateSpaceBasis(PhysicalBasis):
@@ -64,7 +64,7 @@ def run_procedure(problem, basis, wind_speeds, modes=None):
     with frequency iteration, stopping at the first onset (step 6), the onset
     by Brent's method.  Returns (critical speed m/s, eigen-solves)."""
     from flutterbench.solvers.common import energy_function, select_modes
-    from flutterbench.solvers.tracking import IterationOptions, sweep
+    from flutterbench.solvers.frequency.tracking import IterationOptions, sweep
     idx = select_modes(problem, modes)
     opts = IterationOptions(eigensolver="arnoldi")
     sw = sweep(basis, wind_speeds, idx, opts, energy_function(problem, basis),

@@ -76,18 +76,19 @@ def worker(size, repeats, quick):
 def _worker(size, repeats, quick):
     from flutterbench.aero import AeroelasticModel, get_derivatives
     from flutterbench.cases.continuous import continuous_case
-    from flutterbench.solvers import FlutterProblem, get_solver
-    from flutterbench.solvers.bases import PhysicalBasis
+    from flutterbench.cases import build_problem
+    from flutterbench.solvers import get_solver
+    from flutterbench.solvers.frequency.physical import PhysicalBasis
     from flutterbench.solvers.estimates import default_wind_speeds
-    from flutterbench.solvers.newton import newton
-    from flutterbench.solvers.problem import make_damping
+    from flutterbench.solvers.frequency.newton import newton
+    from flutterbench.problem import FlutterProblem, make_damping
     from flutterbench.structure import assemble, natural_modes
 
     warnings.simplefilter("ignore", RuntimeWarning)
     r = {"size": size}
     fo, mm = get_solver("full-order"), get_solver("multimode")
     # warm-up (imports, first-call costs) on the smallest model of the family, untimed
-    small = FlutterProblem.from_case(continuous_case(0, damping_ratio=DAMPING))
+    small = build_problem(continuous_case(0, damping_ratio=DAMPING))
     fo.run(small, critical_only=True)
     mm.run(small, modes=10, wind_speeds=[0.0, 200.0])
     natural_modes(small.system, 20)
@@ -100,7 +101,7 @@ def _worker(size, repeats, quick):
     damping = make_damping(modes10, DAMPING)
 
     def problem_with(modes):
-        return FlutterProblem(case, system, modes, aero, damping)
+        return FlutterProblem(system, modes, aero, damping, name=case.name)
 
     problem = problem_with(modes10)
     speeds = default_wind_speeds(problem)
@@ -178,8 +179,8 @@ def dense_study(problem, speeds, U_lo, lam_lo, repeats, quick):
     one dense 2N x 2N solve; checked end to end on a small model."""
     from dense_baseline import DenseStateSpaceBasis, dense_eig_time, run_procedure
     from flutterbench.cases import case1
-    from flutterbench.solvers import FlutterProblem
-    from flutterbench.solvers.bases import PhysicalBasis
+    from flutterbench.cases import build_problem
+    from flutterbench.solvers.frequency.physical import PhysicalBasis
     from flutterbench.solvers.estimates import default_wind_speeds
     out = {}
     t = time.perf_counter()
@@ -192,7 +193,7 @@ def dense_study(problem, speeds, U_lo, lam_lo, repeats, quick):
     out["t_dense_estimate"] = out["paper_solves"] * out["t_dense_eig"]
     log(f"dense: one 2N eig {out['t_dense_eig']:.1f} s")
     # end-to-end check of the estimate on a small model
-    small = FlutterProblem.from_case(case1(10))
+    small = build_problem(case1(10))
     sp_ = default_wind_speeds(small)
     u_s, n_s = run_procedure(small, PhysicalBasis(small), sp_)
     t = time.perf_counter()

@@ -19,13 +19,13 @@ def step_cost(elements=(30, 120, 480), n_steps=2000):
     from threadpoolctl import threadpool_limits
 
     from flutterbench.cases import case1
-    from flutterbench.solvers import FlutterProblem
-    from flutterbench.solvers.bases import PhysicalBasis
-    from flutterbench.solvers.integrators import AverageAcceleration
+    from flutterbench.cases import build_problem
+    from flutterbench.solvers.frequency.physical import PhysicalBasis
+    from flutterbench.solvers.time.integrators import AverageAcceleration
     rows = []
     with threadpool_limits(1, user_api="blas"):
         for n in elements:
-            p = FlutterProblem.from_case(case1(n), n_modes=3)
+            p = build_problem(case1(n), n_modes=3)
             b = PhysicalBasis(p)
             D, S = b.operators(137.0, 2.4)
             x = p.modes.shapes[:, 1].copy()
@@ -41,8 +41,9 @@ def step_cost(elements=(30, 120, 480), n_steps=2000):
 
 def solve_cost():
     from flutterbench.cases import case1
-    from flutterbench.solvers import FlutterProblem, solve
-    p = FlutterProblem.from_case(case1(30))
+    from flutterbench import solve
+    from flutterbench.cases import build_problem
+    p = build_problem(case1(30))
     speeds = np.arange(0.0, 181.0, 10.0)
     out = {}
     for name, opts in (("full-order", {}), ("time-domain", {}),

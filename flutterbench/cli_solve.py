@@ -85,7 +85,8 @@ def _solve(p):
 
     def run(args):
         from .results import save_result, summary
-        from .solvers import FlutterProblem, get_solver
+        from .cases import build_problem
+        from .solvers import get_solver
         solver = get_solver(args.solver)
         if args.critical_only and "critical_only" not in solver.option_names():
             raise UsageError(f"--critical-only: solver {solver.name!r} has no critical-only "
@@ -101,7 +102,7 @@ def _solve(p):
                                  f"got {args.damping_modes!r}") from None
         n_nat = max(10, modes if isinstance(modes, int) else max(modes or (0,)),
                     max(damping_modes or (0,)))
-        problem = FlutterProblem.from_case(
+        problem = build_problem(
             args.case, n_modes=n_nat, formulation=args.formulation,
             derivatives=args.derivatives, damping_ratio=damping,
             damping_fit=args.damping_fit, damping_form=args.damping_form,

@@ -32,8 +32,9 @@ FIGURES = (("critical", 9, "fig09_time_history_critical.png"),
 def compute(periods=60, steps_per_period=40):
     """Time-domain result of case 1 bracketed by 130 and 140 m/s."""
     from flutterbench.cases import case1
-    from flutterbench.solvers import FlutterProblem, solve
-    problem = FlutterProblem.from_case(case1(30))
+    from flutterbench import solve
+    from flutterbench.cases import build_problem
+    problem = build_problem(case1(30))
     return solve(problem, "time-domain", wind_speeds=[0.0, BELOW, ABOVE], modes=[2],
                  periods=periods, steps_per_period=steps_per_period, amplitude=0.5)
 

@@ -9,14 +9,19 @@ property can fail.
 """
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import scipy.sparse as sp
 
 from flutterbench.aero import CONVENTIONS, AeroelasticModel, conventions
-from flutterbench.solvers import FlutterProblem, solve
-from flutterbench.solvers.bases import ModalBasis, PhysicalBasis
+from flutterbench import solve
+from flutterbench.cases import build_problem
+from flutterbench.solvers import FlutterProblem
+from flutterbench.solvers.frequency.modal import ModalBasis
+from flutterbench.solvers.frequency.physical import PhysicalBasis
 from flutterbench.solvers.estimates import fundamental_pair
-from flutterbench.solvers.two_mode import uniform_beam_closed_form
+from flutterbench.solvers.frequency.two_mode import uniform_beam_closed_form
 from flutterbench.structure import AssembledSystem, assemble, natural_modes
 
 #: relative agreement of two solvers on the same discrete model: the
@@ -131,7 +136,7 @@ def check_all_modes(case, speeds, *, damping_form="rayleigh", track=6, n_k=100,
       the multimode (all-modes) basis at the same speed and frequency.
     """
     m = mass_dofs(case)
-    problem = FlutterProblem.from_case(case, n_modes=m, damping_form=damping_form)
+    problem = build_problem(case, n_modes=m, damping_form=damping_form)
     mm = solve(problem, "multimode", wind_speeds=speeds, modes=m, n_k=n_k)
     status, _, _, cmode = critical(mm)
     tracked = list(range(1, min(track, m) + 1)) + ([cmode] if status == "flutter" else [])
@@ -175,7 +180,7 @@ def check_refinement(spec, meshes=(8, 16), order=2.0, slack=1.5):
     speeds = np.array([0.0, 0.5, 0.9, 1.1, 1.5]) * U_ex
     errors, ferrors = {}, {}
     for n in meshes:
-        problem = FlutterProblem.from_case(spec.case(n))
+        problem = build_problem(spec.case(n))
         pair = fundamental_pair(problem.modes)
         assert pair is not None, problem.modes.labels
         res = {"full-order": full_order_on(problem, speeds, [pair[1] + 1]),
@@ -217,8 +222,7 @@ def permuted_problem(problem, permutation):
     modes = natural_modes(system, problem.modes.n_modes)
     aero = AeroelasticModel(system, problem.aero.derivatives, problem.aero.air_density,
                             problem.formulation)
-    return FlutterProblem(problem.case, system, modes, aero, problem.damping,
-                          problem.formulation)
+    return dataclasses.replace(problem, system=system, modes=modes, aero=aero)
 
 
 def check_renumbering(case, speeds, node_permutation=None, dof_permutation=None,
@@ -227,10 +231,10 @@ def check_renumbering(case, speeds, node_permutation=None, dof_permutation=None,
     """Renumbering the nodes (:meth:`Structure.renumbered`) and reordering the
     assembled DOFs change neither the natural frequencies nor any solver's
     eigenvalues, status, critical speed or frequency."""
-    base = FlutterProblem.from_case(case, n_modes=n_modes)
+    base = build_problem(case, n_modes=n_modes)
     variants = {}
     if node_permutation is not None:
-        variants["nodes renumbered"] = FlutterProblem.from_case(
+        variants["nodes renumbered"] = build_problem(
             case.with_structure(case.structure.renumbered(node_permutation)), n_modes=n_modes)
     if dof_permutation is not None:
         variants["DOFs reordered"] = permuted_problem(base, dof_permutation)
@@ -268,8 +272,8 @@ def check_similarity(spec, length, frequency, elements=8, derivatives="theodorse
     """
     big = spec.scaled(length, frequency)
     speeds = spec.wind_speeds(9, 2.5)
-    p0 = FlutterProblem.from_case(spec.case(elements, derivatives))
-    p1 = FlutterProblem.from_case(big.case(elements, derivatives))
+    p0 = build_problem(spec.case(elements, derivatives))
+    p1 = build_problem(big.case(elements, derivatives))
     np.testing.assert_allclose(p1.modes.frequencies, frequency * p0.modes.frequencies,
                                rtol=1e-9, err_msg="natural frequencies x phi")
     m0 = solve(p0, "multimode", wind_speeds=speeds, n_k=150)
@@ -373,7 +377,7 @@ def check_table_convention(case, base, reduced_velocity, convention, speeds, mod
                                err_msg=f"table in {convention!r} read back")
     res = []
     for d in (table, reference):
-        problem = FlutterProblem.from_case(case, n_modes=modes, derivatives=d)
+        problem = build_problem(case, n_modes=modes, derivatives=d)
         res.append(solve(problem, "multimode", wind_speeds=speeds, modes=modes, n_k=100))
     assert_same_critical(*res, rtol=rtol, what=f"table in {convention}")
     np.testing.assert_allclose(res[0].eigenvalue.values, res[1].eigenvalue.values,

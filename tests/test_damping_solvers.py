@@ -5,7 +5,9 @@ import numpy as np
 import pytest
 
 from flutterbench.cases import case1
-from flutterbench.solvers import FlutterProblem, solve
+from flutterbench import solve
+from flutterbench.cases import build_problem
+from flutterbench.solvers import FlutterProblem
 
 SPEEDS = [0.0, 120.0, 150.0]
 FREQUENCY_DOMAIN = ("full-order", "multimode", "two-mode")
@@ -39,7 +41,7 @@ def _solve_all(problem):
 
 @pytest.fixture(scope="module", params=sorted(CONFIGS))
 def damped(request):
-    problem = FlutterProblem.from_case(case1(30), damping_ratio=RATIO, **CONFIGS[request.param])
+    problem = build_problem(case1(30), damping_ratio=RATIO, **CONFIGS[request.param])
     return request.param, problem, _solve_all(problem)
 
 
@@ -99,14 +101,14 @@ def test_modified_form_differs_from_plain_rayleigh():
     """Eq. (12) adds beta (K - Kae) and beta Kae: a different onset than C = alpha M + beta K."""
     u = {}
     for form in ("rayleigh", "modified"):
-        p = FlutterProblem.from_case(case1(30), damping_ratio=RATIO,
+        p = build_problem(case1(30), damping_ratio=RATIO,
                                      **{**CONFIGS["eq12"], "damping_form": form})
         u[form] = float(solve(p, "full-order", wind_speeds=SPEEDS, modes=[2]).critical_wind_speed)
     assert abs(u["modified"] - u["rayleigh"]) > 0.1, u
 
 
 def test_undamped_results_say_so():
-    problem = FlutterProblem.from_case(case1(30))
+    problem = build_problem(case1(30))
     ds = solve(problem, "two-mode", wind_speeds=SPEEDS)
     a = ds.attrs
     assert a["problem_damping_form"] == "none" and a["problem_damping_fit"] == "none"
@@ -135,11 +137,11 @@ ratio = 0.005
 """
     path = tmp_path / "deck.toml"
     path.write_text(deck)
-    problem = FlutterProblem.from_case(str(path), damping_fit="two-mode", damping_modes=(1, 2))
+    problem = build_problem(str(path), damping_fit="two-mode", damping_modes=(1, 2))
     assert problem.damping is not None and problem.damping.ratio == 0.005
     ds = solve(problem, "time-domain", wind_speeds=[0.0, 120.0, 150.0], modes=[2], **TD_FAST)
     assert ds.attrs["problem_damping_ratio"] == 0.005
     np.testing.assert_allclose(float(ds.damping_ratio.sel(wind_speed=0.0, mode=2)), 0.005,
                                rtol=1e-4)
-    undamped = FlutterProblem.from_case(str(path), damping_ratio=None)
+    undamped = build_problem(str(path), damping_ratio=None)
     assert undamped.damping is None

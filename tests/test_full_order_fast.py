@@ -10,11 +10,13 @@ from flutterbench.cases import case1
 from flutterbench.cases.continuous import continuous_case
 from flutterbench.cli import main
 from flutterbench.results import validate
-from flutterbench.solvers import FlutterProblem, solve
-from flutterbench.solvers.bases import PhysicalBasis
-from flutterbench.solvers.newton import newton
-from flutterbench.solvers.pencil import Pencil
-from flutterbench.solvers.tracking import IterationOptions, TrackState, iterate_frequency
+from flutterbench import solve
+from flutterbench.cases import build_problem
+from flutterbench.solvers import FlutterProblem
+from flutterbench.solvers.frequency.physical import PhysicalBasis
+from flutterbench.solvers.frequency.newton import newton
+from flutterbench.solvers.frequency.pencil import Pencil
+from flutterbench.solvers.frequency.tracking import IterationOptions, TrackState, iterate_frequency
 
 SPEEDS = np.arange(0.0, 181.0, 20.0)
 
@@ -40,7 +42,7 @@ ratio = 0.005
 
 @pytest.fixture(scope="module")
 def problem():
-    return FlutterProblem.from_case(case1(30))
+    return build_problem(case1(30))
 
 
 @pytest.fixture(scope="module")
@@ -74,7 +76,7 @@ def test_critical_only_equals_sweep_case1(problem, sweep_result):
 def test_critical_only_equals_sweep_damped_deck(tmp_path):
     path = tmp_path / "deck.toml"
     path.write_text(DECK)
-    problem = FlutterProblem.from_case(str(path))
+    problem = build_problem(str(path))
     assert problem.damping is not None
     speeds = np.linspace(0, 250, 11)
     ref = solve(problem, "full-order", wind_speeds=speeds)
@@ -142,7 +144,7 @@ def test_bad_eigensolver(problem):
 @pytest.mark.parametrize("damping", [None, ("rayleigh", 0.01), ("modified", 0.01)])
 def test_pencil_matches_operators_and_derivatives(damping):
     kw = {} if damping is None else dict(damping_form=damping[0], damping_ratio=damping[1])
-    problem = FlutterProblem.from_case(case1(10), **kw)
+    problem = build_problem(case1(10), **kw)
     basis, pen = PhysicalBasis(problem), Pencil(problem)
     lam, U, w = -0.05 + 2.3j, 120.0, 2.3
     D, S = basis.operators(U, w)
@@ -183,7 +185,7 @@ def test_full_order_path_forms_no_dense_matrix(monkeypatch):
     """A model whose N x N complex matrix (> 27 GB) would not fit in memory:
     the critical point is computed with a traced peak far below one N x N
     array, and no sparse matrix of the full size is ever densified."""
-    problem = FlutterProblem.from_case(continuous_case(300))
+    problem = build_problem(continuous_case(300))
     n = problem.system.n_dofs
     assert n * n * 16 > 25 * 2**30
     real_toarray = sp.csr_matrix.toarray

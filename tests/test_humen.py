@@ -9,9 +9,11 @@ from flutterbench.cases import get_case
 from flutterbench.cases import humen as hm
 from flutterbench.cli import main
 from flutterbench.harness.humen import tracked_modes
-from flutterbench.solvers import FlutterProblem, solve
-from flutterbench.solvers.bases import PhysicalBasis
-from flutterbench.solvers.tracking import IterationOptions, TrackState, advance
+from flutterbench import solve
+from flutterbench.cases import build_problem
+from flutterbench.solvers import FlutterProblem
+from flutterbench.solvers.frequency.physical import PhysicalBasis
+from flutterbench.solvers.frequency.tracking import IterationOptions, TrackState, advance
 
 G = 9.81
 
@@ -107,7 +109,7 @@ def test_assumptions_are_stated(case):
 
 @pytest.fixture(scope="module")
 def problem(case):
-    return FlutterProblem.from_case(case, n_modes=14)
+    return build_problem(case, n_modes=14)
 
 
 def test_eq15_refinement_keeps_the_tracked_mode(problem):
@@ -171,7 +173,7 @@ def test_theodorsen_flutter_full_order_and_multimode_agree():
     """Regression of the reported Theodorsen result (undamped, 20 modes):
     full-order and multimode within 0.5 %; the values are ours, not the paper's
     (85.90 m/s, 0.2781 Hz)."""
-    pb = FlutterProblem.from_case("humen", n_modes=20)
+    pb = build_problem("humen", n_modes=20)
     U = np.arange(0.0, 120.1, 10.0)
     fo = solve(pb, "full-order", wind_speeds=U, modes=tracked_modes(pb))
     mm = solve(pb, "multimode", wind_speeds=U, modes=20)

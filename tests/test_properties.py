@@ -15,6 +15,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import property_checks as pc
+from flutterbench.cases import build_problem
 from flutterbench.solvers import FlutterProblem, available_solvers, get_solver
 from flutterbench.structure import assemble
 from strategies import (convention_names, decks, derivative_sets,
@@ -36,7 +37,7 @@ def _quiet_unconverged():
 @pytest.mark.parametrize("solver", sorted(available_solvers()))
 @given(spec=decks(), derivatives=derivative_sets(), elements=st.integers(8, 16))
 def test_zero_wind_gives_natural_frequencies(solver, spec, derivatives, elements):
-    problem = FlutterProblem.from_case(spec.case(elements, derivatives))
+    problem = build_problem(spec.case(elements, derivatives))
     s = get_solver(solver)
     ds = s.run(problem, wind_speeds=spec.wind_speeds(2, 0.5))
     pc.check_zero_wind(problem, ds, rtol=s.rtol_frequency)
@@ -88,6 +89,6 @@ def test_table_convention_does_not_change_the_solution(spec, base, convention, n
 
 @given(spec=decks(damping=False), derivatives=derivative_sets(), elements=st.integers(8, 12))
 def test_aerodynamic_work_vanishes_at_the_critical_speed(spec, derivatives, elements):
-    problem = FlutterProblem.from_case(spec.case(elements, derivatives))
+    problem = build_problem(spec.case(elements, derivatives))
     out = pc.check_work(problem, spec.wind_speeds(9, 2.0))
     assume(out is not None)

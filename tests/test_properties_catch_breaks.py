@@ -22,8 +22,11 @@ import property_checks as pc
 from flutterbench.aero import conventions, derivatives as aero_derivatives, matrices
 from flutterbench.cases.case1 import (EA, EI_LATERAL, EI_VERTICAL, GJ, MASS, MASS_MOMENT, SPAN,
                                       WIDTH)
-from flutterbench.solvers import FlutterProblem, solve
-from flutterbench.solvers import bases, ksearch, problem as problem_mod, tracking, two_mode
+from flutterbench import problem as problem_mod
+from flutterbench import solve
+from flutterbench.cases import build_problem
+from flutterbench.solvers import FlutterProblem
+from flutterbench.solvers.frequency import ksearch, modal, physical, tracking, two_mode
 from flutterbench.structure import AssembledSystem, assemble
 from strategies import DeckSpec, PerturbedTheodorsen
 
@@ -65,7 +68,7 @@ ZERO_SPEEDS = SPEC.wind_speeds(2, 0.5)
 
 
 def zero_wind(solver):
-    problem = FlutterProblem.from_case(SPEC.case(8))
+    problem = build_problem(SPEC.case(8))
     pc.check_zero_wind(problem, solve(problem, solver, wind_speeds=ZERO_SPEEDS))
 
 
@@ -83,7 +86,7 @@ def test_zero_wind_catches_still_air_added_mass(monkeypatch):
         return orig(self, max(float(U), 1e-3), omega)
     monkeypatch.setattr(matrices.AeroelasticModel, "matrices", broken)
     try:    # the sparse-pencil path of full-order, where it exists
-        from flutterbench.solvers import pencil
+        from flutterbench.solvers.frequency import pencil
     except ImportError:
         pencil = None
     if pencil is not None:
@@ -109,7 +112,7 @@ def test_zero_wind_catches_wrong_mode_pairing(monkeypatch):
         m = self.problem.modes
         k = min(j + 1, m.n_modes - 1)
         return 1j * m.omega[j], m.shapes[:, k].astype(complex)
-    monkeypatch.setattr(bases.PhysicalBasis, "initial", broken)
+    monkeypatch.setattr(physical.PhysicalBasis, "initial", broken)
     assert_caught(zero_wind, "full-order")
 
 
@@ -340,7 +343,7 @@ def test_conventions_catch_wrong_exponent(monkeypatch):
 
 
 def work():
-    problem = FlutterProblem.from_case(SPEC.case(8))
+    problem = build_problem(SPEC.case(8))
     out = pc.check_work(problem, SPEC.wind_speeds(9, 2.0))
     assert out is not None
 

@@ -7,7 +7,9 @@ import pytest
 import property_checks as pc
 from flutterbench.cases import case1
 from flutterbench.results import load_result, save_result
-from flutterbench.solvers import FlutterProblem, solve
+from flutterbench import solve
+from flutterbench.cases import build_problem
+from flutterbench.solvers import FlutterProblem
 from strategies import DeckSpec, PerturbedTheodorsen, TabulatedDerivatives
 
 
@@ -18,7 +20,7 @@ def test_full_order_tracks_every_mode_of_a_small_model_from_zero_wind(elements):
     pencil was exactly singular (case1(4), modes 8 and 10) or ARPACK could
     not build its Arnoldi factorization (case1(6), modes 2 and 13)."""
     case = case1(elements)
-    problem = FlutterProblem.from_case(case, n_modes=pc.mass_dofs(case))
+    problem = build_problem(case, n_modes=pc.mass_dofs(case))
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", "frequency iteration did not converge",
                                 RuntimeWarning)
@@ -29,7 +31,7 @@ def test_full_order_tracks_every_mode_of_a_small_model_from_zero_wind(elements):
 def test_netcdf_round_trip_restores_flag_attributes(tmp_path):
     """Boolean variables came back from netCDF with the encoding marker
     ``flutterbench_dtype`` still among their attributes."""
-    ds = solve(FlutterProblem.from_case(case1(8)), "two-mode", wind_speeds=[0.0, 150.0])
+    ds = solve(build_problem(case1(8)), "two-mode", wind_speeds=[0.0, 150.0])
     back = load_result(save_result(ds, tmp_path / "r.nc"))
     assert back.converged.dtype == bool
     assert back.converged.attrs == ds.converged.attrs
@@ -73,7 +75,7 @@ def test_full_order_tracking_is_invariant_under_similarity():
     speeds = spec.wind_speeds(9, 2.5)
     corr = []
     for sp_, U in ((spec, speeds), (spec.scaled(s, phi), speeds * s * phi)):
-        problem = FlutterProblem.from_case(sp_.case(8, d))
+        problem = build_problem(sp_.case(8, d))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
             ds = solve(problem, "full-order", wind_speeds=U, modes=[3])

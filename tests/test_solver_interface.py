@@ -27,14 +27,14 @@ import numpy as np
 import pytest
 
 import property_checks as pc
-from flutterbench.cases import case1
+from flutterbench.cases import build_problem, case1
 from flutterbench.cases.case1 import AIR_DENSITY, EI_VERTICAL, GJ, MASS, MASS_MOMENT, SPAN, WIDTH
 from flutterbench.cli import main
 from flutterbench.results import load_result, save_result, validate
 from flutterbench.solvers import (ENTRY_POINT_GROUP, FlutterProblem, Solver, available_solvers,
                                   get_solver)
 from flutterbench.solvers import base as solver_base
-from flutterbench.solvers.two_mode import uniform_beam_closed_form
+from flutterbench.solvers.frequency.two_mode import uniform_beam_closed_form
 
 SPEEDS = np.arange(0.0, 181.0, 20.0)
 EXAMPLE_SRC = Path(__file__).resolve().parents[1] / "examples" / "plugin" / "src"
@@ -67,7 +67,7 @@ SOLVERS = _registered()
 
 @pytest.fixture(scope="module")
 def problem():
-    return FlutterProblem.from_case(case1(30))
+    return build_problem(case1(30))
 
 
 @pytest.fixture(scope="module")
@@ -190,8 +190,8 @@ def fake_plugins(monkeypatch):
 def test_broken_plugins_warn_and_do_not_crash(fake_plugins, capsys):
     fake_plugins(("no-module", "flutterbench_no_such_module_xyz:Solver"),
                  ("not-a-solver", "os.path:join"),
-                 ("fake-ok", "flutterbench.solvers.two_mode:TwoModeSolver"),
-                 ("two-mode", "flutterbench.solvers.multimode:MultimodeSolver"))
+                 ("fake-ok", "flutterbench.solvers.frequency.two_mode:TwoModeSolver"),
+                 ("two-mode", "flutterbench.solvers.frequency.multimode:MultimodeSolver"))
     with pytest.warns(RuntimeWarning) as rec:
         solvers = available_solvers()
     messages = " ".join(str(w.message) for w in rec)
@@ -213,7 +213,7 @@ def test_broken_plugins_warn_and_do_not_crash(fake_plugins, capsys):
 
 
 def test_plugin_is_picked_up_by_the_cli(fake_plugins, capsys):
-    fake_plugins(("also-two-mode", "flutterbench.solvers.two_mode:TwoModeSolver"))
+    fake_plugins(("also-two-mode", "flutterbench.solvers.frequency.two_mode:TwoModeSolver"))
     assert main(["solve", "case1", "--solver", "also-two-mode", "--speeds", "0:180:30",
                  "--json"]) == 0
     s = json.loads(capsys.readouterr().out)

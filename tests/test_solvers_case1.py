@@ -8,15 +8,17 @@ from flutterbench.cases import case1
 from flutterbench.cases.case1 import EI_VERTICAL, GJ, MASS, MASS_MOMENT, SPAN, WIDTH
 from flutterbench.cli import main
 from flutterbench.results import load_result, save_result
-from flutterbench.solvers import FlutterProblem, get_solver, solve
-from flutterbench.solvers.two_mode import uniform_beam_closed_form
+from flutterbench import solve
+from flutterbench.cases import build_problem
+from flutterbench.solvers import FlutterProblem, get_solver
+from flutterbench.solvers.frequency.two_mode import uniform_beam_closed_form
 
 SPEEDS = np.arange(0.0, 181.0, 20.0)
 
 
 @pytest.fixture(scope="module")
 def problem():
-    return FlutterProblem.from_case(case1(30))
+    return build_problem(case1(30))
 
 
 @pytest.fixture(scope="module")
@@ -49,7 +51,7 @@ def test_full_order_converges_to_closed_form():
     exact = uniform_beam_closed_form(SPAN, WIDTH, EI_VERTICAL, GJ, MASS, MASS_MOMENT, 1.248)
     errs = []
     for n in (30, 60, 120):
-        ds = solve(FlutterProblem.from_case(case1(n)), "full-order",
+        ds = solve(build_problem(case1(n)), "full-order",
                    wind_speeds=np.array([0.0, 120.0, 150.0]), modes=[2])
         errs.append(abs(float(ds.critical_wind_speed) - exact["wind_speed"]))
     slope = np.polyfit(np.log([30, 60, 120]), np.log(errs), 1)[0]
@@ -95,7 +97,7 @@ def test_bad_speeds(problem):
 
 def test_modes_beyond_dofs():
     with pytest.raises(ValueError, match="n_modes"):
-        FlutterProblem.from_case(case1(2), n_modes=50)
+        build_problem(case1(2), n_modes=50)
 
 
 def test_multimode_modes_beyond_problem(problem):
@@ -132,7 +134,7 @@ def test_toml_deck_solvers_agree(tmp_path, damping):
     text = DECK + (f"[damping]\nratio = {damping}\n" if damping else "")
     path = tmp_path / "deck.toml"
     path.write_text(text)
-    problem = FlutterProblem.from_case(str(path))
+    problem = build_problem(str(path))
     assert (problem.damping is None) == (damping is None)
     speeds = np.linspace(0, 250, 11)
     res = {s: solve(problem, s, wind_speeds=speeds) for s in ("full-order", "multimode",

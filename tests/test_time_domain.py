@@ -5,11 +5,13 @@ import scipy.sparse as sp
 
 from flutterbench.cases import case1
 from flutterbench.results import load_result, save_result
-from flutterbench.solvers import FlutterProblem, available_solvers, get_solver, solve
-from flutterbench.solvers.growth import fit_envelope, fit_pencil
-from flutterbench.solvers.integrators import (AverageAcceleration, continuous_eigenvalue,
+from flutterbench import solve
+from flutterbench.cases import build_problem
+from flutterbench.solvers import FlutterProblem, available_solvers, get_solver
+from flutterbench.solvers.time.growth import fit_envelope, fit_pencil
+from flutterbench.solvers.time.integrators import (AverageAcceleration, continuous_eigenvalue,
                                               energy)
-from flutterbench.solvers.time_domain import midspan_node
+from flutterbench.solvers.time.time_domain import midspan_node
 
 FULL_ORDER_CASE1 = 137.83  # m/s, CONTEXT.md (30 elements, lumped, Theodorsen)
 # coarse but resolved settings keep the default suite fast
@@ -18,7 +20,7 @@ FAST = dict(steps_per_period=24, periods=8, skip_periods=1.0)
 
 @pytest.fixture(scope="module")
 def problem():
-    return FlutterProblem.from_case(case1(30))
+    return build_problem(case1(30))
 
 
 @pytest.fixture(scope="module")

@@ -8,6 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Callable
 
+from .build import build_problem
 from .case import Case
 from .case1 import case1
 from .casefile import CaseFileError, load_case_file
@@ -67,5 +68,5 @@ def get_case(name_or_path) -> Case:
         f"(or give the path of a .toml case file)")
 
 
-__all__ = ["Case", "CaseFileError", "case1", "get_case", "list_cases",
+__all__ = ["Case", "build_problem", "CaseFileError", "case1", "get_case", "list_cases",
            "load_case_file", "register_case", "uniform_deck"]

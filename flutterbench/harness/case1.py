@@ -5,8 +5,10 @@ import numpy as np
 
 from ..cases import case1
 from ..cases.case1 import EI_VERTICAL, GJ, MASS, MASS_MOMENT, SPAN, WIDTH
-from ..solvers import FlutterProblem, available_solvers, solve
-from ..solvers.two_mode import uniform_beam_closed_form
+from ..api import solve
+from ..cases import build_problem
+from ..solvers import available_solvers
+from ..solvers.frequency.two_mode import uniform_beam_closed_form
 from ..structure import natural_modes
 from .reference import load_reference
 from .table import Table
@@ -38,7 +40,7 @@ def table2(cfg, progress=None):
     """Table 2 rows, and the result Datasets (name -> Dataset)."""
     ref = load_reference()["table2"]
     paper = dict(zip(ref["method"], zip(ref["wind_speed"], ref["frequency"])))
-    problem = FlutterProblem.from_case(case1())
+    problem = build_problem(case1())
     speeds = cfg.speeds(180.0, 5.0, 30.0)
     results = {}
     t = Table("table2", ref["title"], notes=[WHY_CASE1,
@@ -76,7 +78,7 @@ def table2(cfg, progress=None):
               status="not run", note="no time-domain solver registered")
     add("M-S method", *run("multimode", modes=10), "multimode solver, 10 modes, K-search")
     exact = uniform_beam_closed_form(SPAN, WIDTH, EI_VERTICAL, GJ, MASS, MASS_MOMENT,
-                                     problem.case.air_density, wind_speeds=speeds)
+                                     problem.air_density, wind_speeds=speeds)
     add("Exact solution", exact["wind_speed"], exact["frequency"],
         "continuum two-mode Theodorsen determinant")
     u, f = run("two-mode")

@@ -26,7 +26,8 @@ import numpy as np
 
 from ..aero import load_derivative_table
 from ..cases import get_case
-from ..solvers import FlutterProblem, solve
+from ..api import solve
+from ..cases import build_problem
 from ..structure import natural_modes
 from .figures import fig_eigenvalues, fig_rayleigh_fit
 from .humen import has_lateral, tracked_modes
@@ -84,7 +85,7 @@ def run(cfg, spec="theodorsen", damping=None):
         return _CACHE[key]
     derivatives = "theodorsen" if spec == "theodorsen" else load_derivative_table(spec)
     t0 = time.perf_counter()
-    problem = FlutterProblem.from_case(
+    problem = build_problem(
         "dongting", n_modes=N_MODES, derivatives=derivatives, damping_ratio=damping,
         damping_fit="least-squares", damping_form="modified" if damping else "rayleigh")
     times = {"problem": time.perf_counter() - t0}

@@ -31,7 +31,8 @@ import numpy as np
 
 from ..aero import DERIVATIVE_NAMES, MergedDerivatives, load_derivative_table
 from ..cases.humen import DAMPING_RATIO, humen
-from ..solvers import FlutterProblem, solve
+from ..api import solve
+from ..cases import build_problem
 from .figures import fig_eigenvalues
 from .reference import load_reference, text_result
 from .reproduce import PartResult, register_part
@@ -102,7 +103,7 @@ def run_pair(cfg, spec="theodorsen", damping=None):
         return _CACHE[key]
     s = _settings(cfg)
     t0 = time.perf_counter()
-    problem = FlutterProblem.from_case(
+    problem = build_problem(
         humen(), n_modes=s["n_modes"], derivatives=derivative_set(spec),
         damping_ratio=damping, damping_fit="least-squares",
         damping_form="modified" if damping else "rayleigh")

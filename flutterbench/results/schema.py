@@ -44,7 +44,7 @@ def _attrs(name):
 
 def make_result(*, solver, wind_speed, modes, labels, natural_frequency, eigenvalue,
                 width, converged=None, n_iterations=None, correlation=None,
-                energy_share=None, critical=None, options=None, case=None,
+                energy_share=None, critical=None, options=None, model=None,
                 extra_attrs=None) -> xr.Dataset:
     """Build a result Dataset.
 
@@ -66,7 +66,10 @@ def make_result(*, solver, wind_speed, modes, labels, natural_frequency, eigenva
         (``"flutter"`` / ``"no-flutter"``), ``reason`` (str).
     options : dict, optional
         Solver options, stored as JSON in the ``solver_options`` attribute.
-    case : Case, optional
+    model : dict, optional
+        Model attributes (``model_name``, ``model_description``,
+        ``air_density``, ``derivatives``, ``assumptions``), as
+        :meth:`flutterbench.problem.FlutterProblem.metadata` gives them.
     """
     U = np.asarray(wind_speed, float)
     lam = np.asarray(eigenvalue, complex)
@@ -129,14 +132,7 @@ def make_result(*, solver, wind_speed, modes, labels, natural_frequency, eigenva
         "status_reason": str(crit.get("reason", "")),
         "deck_width": float(width),
     }
-    if case is not None:
-        attrs.update({
-            "model_name": case.name,
-            "model_description": case.description,
-            "air_density": float(case.air_density),
-            "derivatives": str(case.derivatives),
-            "assumptions": "; ".join(case.assumptions),
-        })
+    attrs.update(model or {})
     attrs.update(extra_attrs or {})
     ds = xr.Dataset({k: xr.Variable(*v) for k, v in data.items()},
                     coords={k: xr.Variable(*v) for k, v in coords.items()}, attrs=attrs)

@@ -141,7 +141,8 @@ def get_solver(name) -> Solver:
 
 
 def _load_builtins():
-    from . import full_order, multimode, time_domain, two_mode  # noqa: F401  (register)
+    from .frequency import full_order, multimode, two_mode  # noqa: F401  (register)
+    from .time import time_domain  # noqa: F401
 
 
 def check_wind_speeds(wind_speeds) -> np.ndarray:

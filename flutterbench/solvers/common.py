@@ -7,6 +7,7 @@ from ..results import make_result
 from ..structure.modes import deck_energy
 from .base import check_wind_speeds
 from .estimates import default_wind_speeds, estimates
+from .frequency.ksearch import ksearch_sweep
 
 
 def select_modes(problem, modes, limit=None):
@@ -65,9 +66,39 @@ def sweep_dataset(problem, solver, sw, mode_indices, critical, options):
         natural_frequency=modes.frequencies[mode_indices], eigenvalue=sw.lam,
         width=problem.width, converged=sw.converged, n_iterations=sw.n_iter,
         correlation=sw.corr, energy_share=sw.energy, critical=critical, options=options,
-        case=problem.case, extra_attrs=attrs)
+        model=problem.metadata(), extra_attrs=attrs)
     if sw.overdamped is not None:
         ds["overdamped"] = (("wind_speed", "mode"), np.asarray(sw.overdamped, bool),
                             {"units": "1", "long_name": "branch overdamped (no oscillating "
                              "solution, w -> 0; eigenvalue NaN, not tracked further)"})
     return ds
+
+
+def ksearch_dataset(problem, solver, model, Phi, mode_numbers, labels, nat_freq, U,
+                    options, n_k=300):
+    """Run the K-search on a reduced model and package the result."""
+    lam, vecs, onsets = ksearch_sweep(model, U, n_k)
+    m = lam.shape[1]
+    energy = np.full((len(U), m, 4), np.nan)
+    for i in range(len(U)):
+        for j in range(m):
+            if vecs[i][j] is not None:
+                share, _ = deck_energy(problem.system, np.abs(Phi @ vecs[i][j])[:, None])
+                energy[i, j] = share[0]
+    if onsets:
+        j = min(onsets, key=lambda k: onsets[k][0])
+        Uc, wc = onsets[j]
+        crit = {"status": "flutter", "wind_speed": Uc, "frequency": wc / (2 * np.pi),
+                "mode": mode_numbers[j]}
+    else:
+        crit = {"status": "no-flutter",
+                "reason": f"no branch became unstable between {U[0]:g} and {U[-1]:g} m/s"}
+    attrs = {f"problem_{k}": v for k, v in problem.describe().items()}
+    est = estimates(problem)
+    attrs.update({"estimate_selberg": est["selberg"], "estimate_van_der_put": est["van_der_put"],
+                  "note": "off the critical point, eigenvalues are the k-method's "
+                          "lambda = i w at U = B Re(w) / K"})
+    return make_result(solver=solver, wind_speed=U, modes=mode_numbers, labels=labels,
+                       natural_frequency=nat_freq, eigenvalue=lam, width=problem.width,
+                       converged=np.isfinite(lam), energy_share=energy, critical=crit,
+                       options=options, model=problem.metadata(), extra_attrs=attrs)

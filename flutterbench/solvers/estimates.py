@@ -80,7 +80,7 @@ def estimates(problem) -> dict:
                 "van_der_put_as_printed": float("nan")}
     wh, wa = problem.modes.omega[list(pair)]
     m, Im = section_properties(problem)
-    args = (wh, wa, problem.width, m, Im, problem.case.air_density)
+    args = (wh, wa, problem.width, m, Im, problem.air_density)
     return {"selberg": selberg(*args), "van_der_put": van_der_put(*args),
             "van_der_put_as_printed": van_der_put(*args, offset=0.05)}
 

@@ -171,7 +171,8 @@ class ModalPKSolver(Solver):
             labels=list(problem.modes.labels[:m]),
             natural_frequency=problem.modes.frequencies[:m], eigenvalue=lam,
             width=problem.width, converged=conv, n_iterations=nit, critical=critical,
-            options={"modes": int(m), "tol": tol, "max_iter": max_iter}, case=problem.case)
+            options={"modes": int(m), "tol": tol, "max_iter": max_iter},
+            model=problem.metadata())
 
     @staticmethod
     def _onset(model, U, lam, conv, states, tol, max_iter):

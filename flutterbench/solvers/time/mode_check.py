@@ -16,11 +16,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from ..aero.conventions import AERO_DOFS
-from .bases import PhysicalBasis
+from ...aero.conventions import AERO_DOFS
+from ..frequency.physical import PhysicalBasis
 from .growth import METHODS, GrowthFit, fit_envelope, fit_pencil
 from .integrators import AverageAcceleration, continuous_eigenvalue
-from .tracking import IterationOptions, TrackState, advance, iterate_frequency
+from ..frequency.tracking import IterationOptions, TrackState, advance, iterate_frequency
 
 log = logging.getLogger(__name__)
 

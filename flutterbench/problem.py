@@ -1,8 +1,13 @@
 """A flutter problem: what every solver receives.
 
 :class:`FlutterProblem` bundles the assembled structure, its natural modes,
-the aeroelastic model and the mechanical damping.  Building it is the costly
+the aeroelastic model and the mechanical damping, with the metadata a result
+records (model name, description, assumptions).  Building it is the costly
 structural part (assembly, modes, aero patterns); solvers then only solve.
+
+This module sits below the solvers and above the structure and aero layers;
+it knows nothing of cases: :func:`flutterbench.cases.build_problem` turns a
+case into a problem.
 """
 from __future__ import annotations
 
@@ -10,10 +15,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..aero import AeroelasticModel, get_derivatives
-from ..cases import Case, get_case
-from ..structure import AssembledSystem, Modes, assemble, natural_modes
-from ..structure import damping as _damping
+from .aero import AeroelasticModel
+from .structure import AssembledSystem, Modes
+from .structure import damping as _damping
 
 DAMPING_FORMS = ("rayleigh", "modified")
 DAMPING_FITS = ("two-mode", "least-squares")
@@ -61,71 +65,41 @@ class FlutterProblem:
 
     Attributes
     ----------
-    case : Case
     system : AssembledSystem
     modes : Modes
-        The first ``n_modes`` natural modes (the multimode basis and the
-        starting points of the full-order tracking).
+        The natural modes computed for the problem (the multimode basis and
+        the starting points of the full-order tracking).
     aero : AeroelasticModel
     damping : Damping or None
+    formulation : {'lumped', 'consistent'}
+        Aeroelastic matrix formulation of ``aero``.
+    name, description : str
+        Model name and description (recorded in every result).
+    assumptions : tuple of str
+        What was assumed or reconstructed rather than published.
+    derivatives_source : str
+        Where the flutter derivatives come from (a name or a file path).
     """
 
-    case: Case
     system: AssembledSystem
     modes: Modes
     aero: AeroelasticModel
     damping: Damping | None = None
     formulation: str = "lumped"
+    name: str = "model"
+    description: str = ""
+    assumptions: tuple = ()
+    derivatives_source: str = ""
     options: dict = field(default_factory=dict)
-
-    @classmethod
-    def from_case(cls, case, *, n_modes: int = 10, formulation: str = "lumped",
-                  derivatives=None, damping_ratio="case", damping_fit: str = "least-squares",
-                  damping_form: str = "rayleigh", damping_modes=None) -> "FlutterProblem":
-        """Assemble a problem from a case (a :class:`Case`, a name or a TOML path).
-
-        Parameters
-        ----------
-        n_modes : int
-            Natural modes computed (basis of ``multimode``, modes tracked).
-        formulation : {'lumped', 'consistent'}
-            Aeroelastic matrix formulation.
-        derivatives : FlutterDerivatives or str, optional
-            Overrides the case's derivative set.
-        damping_ratio : float, None or 'case'
-            Modal damping ratio for every fitted mode; ``'case'`` takes the
-            case's own (``[damping] ratio``), None means undamped.
-        damping_fit : {'least-squares', 'two-mode'}
-            Eq. (14) over the fitted modes, or Eq. (10) on the first and last.
-        damping_form : {'rayleigh', 'modified'}
-            Plain Rayleigh damping or the paper's Eq. (12).
-        damping_modes : sequence of int, optional
-            1-based modes the Rayleigh fit uses (default: all ``n_modes``).
-        """
-        if not isinstance(case, Case):
-            case = get_case(case)
-        if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) or n_modes < 1:
-            raise ValueError(f"n_modes must be a positive integer, got {n_modes!r}")
-        system = assemble(case.structure, case.mass_kind)
-        if n_modes > system.n_dofs - 2:
-            raise ValueError(f"n_modes={n_modes} exceeds what the model's "
-                             f"{system.n_dofs} DOFs allow")
-        modes = natural_modes(system, int(n_modes))
-        if derivatives is not None:
-            case = case.with_derivatives(derivatives)
-        aero = AeroelasticModel(system, get_derivatives(case.derivatives,
-                                                        **case.derivative_options),
-                                case.air_density, formulation)
-        ratio = case.damping_ratio if damping_ratio == "case" else damping_ratio
-        damping = None
-        if ratio is not None:
-            damping = make_damping(modes, float(ratio), damping_fit, damping_form,
-                                   damping_modes)
-        return cls(case, system, modes, aero, damping, formulation)
 
     @property
     def width(self) -> float:
         return self.system.structure.deck_width
+
+    @property
+    def air_density(self) -> float:
+        """Air density, kg/m^3 (of the aeroelastic model)."""
+        return self.aero.air_density
 
     def structural_damping(self):
         """Sparse ``alpha M + beta K`` on the independent DOFs, or None."""
@@ -133,6 +107,15 @@ class FlutterProblem:
             return None
         d = self.damping
         return (d.alpha * self.system.M + d.beta * self.system.K).tocsr()
+
+    def metadata(self) -> dict:
+        """Model attributes of a result: ``model_name``, ``model_description``,
+        ``air_density``, ``derivatives``, ``assumptions``."""
+        return {"model_name": self.name, "model_description": self.description,
+                "air_density": float(self.air_density),
+                "derivatives": str(self.derivatives_source or
+                                   getattr(self.aero.derivatives, "name", "derivatives")),
+                "assumptions": "; ".join(self.assumptions)}
 
     def describe(self) -> dict:
         """Options of the problem, for the result's attributes (as

@@ -31,8 +31,9 @@ import logging
 
 import numpy as np
 
-from .bases import FLUTTER_TOL, ModalBasis, PhysicalBasis
-from .common import sweep_dataset
+from .modal import ModalBasis
+from .physical import FLUTTER_TOL, PhysicalBasis
+from ..common import sweep_dataset
 from .ksearch import branch_onset_state, k_grid, track_branches
 from .newton import newton
 from .tracking import SweepResult, TrackState, correlation, crossed, sweep
@@ -56,9 +57,8 @@ def modal_candidates(problem, mode_indices, wind_speeds, n_k=300):
         (N,) and the index c into ``mode_indices``, lowest speed first;
         only onsets within the speed range.
     """
-    from .multimode import modal_model  # noqa: PLC0415 (multimode imports this layer)
     basis = ModalBasis(problem)
-    model = modal_model(problem, basis)
+    model = basis.reduced_model()
     U = np.asarray(wind_speeds, float)
     branches = track_branches(model, k_grid(model, U, n_k), mode_indices)
     out = []

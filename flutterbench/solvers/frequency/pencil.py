@@ -29,8 +29,8 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
-from ..aero.conventions import DERIVATIVE_NAMES
-from .problem import FlutterProblem, damping_operator
+from ...aero.conventions import DERIVATIVE_NAMES
+from ...problem import FlutterProblem, damping_operator
 
 #: relative step of the central differences of the derivatives in K
 DERIVATIVE_STEP = 1e-4

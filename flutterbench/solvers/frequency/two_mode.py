@@ -25,14 +25,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..aero.conventions import AERO_DOFS
-from ..aero.matrices import deck_tributary
-from ..aero.theodorsen import theodorsen_function
-from .base import Solver, register
-from .estimates import estimates, fundamental_pair
+from ...aero.conventions import AERO_DOFS
+from ...aero.matrices import deck_tributary
+from ...aero.theodorsen import theodorsen_function
+from ..base import Solver, register
+from ..estimates import estimates, fundamental_pair
 from .ksearch import ReducedModel
-from .multimode import ksearch_dataset
-from .common import prepare_speeds
+from ..common import ksearch_dataset, prepare_speeds
 
 
 def deck_shapes(problem, j):
@@ -53,7 +52,7 @@ def coupling_integrals(problem, v, t):
 
 def theodorsen_model(problem, v, t, approximation="exact") -> ReducedModel:
     """The 2-DOF ReducedModel of modes v (vertical) and t (torsional)."""
-    rho = problem.case.air_density
+    rho = problem.air_density
     B = problem.width
     b = B / 2
     Ghh, Gha, Gaa = coupling_integrals(problem, v, t)

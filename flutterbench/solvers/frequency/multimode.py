@@ -3,56 +3,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..results import make_result
-from .base import Solver, register
-from .bases import ModalBasis
-from .common import (critical_from_onsets, energy_function, prepare_speeds, select_modes,
-                     sweep_dataset)
-from .estimates import estimates
-from .ksearch import ReducedModel, ksearch_sweep
-from .progress import progress_bar
+from ..base import Solver, register
+from .modal import ModalBasis
+from ..common import (critical_from_onsets, energy_function, ksearch_dataset, prepare_speeds,
+                      select_modes, sweep_dataset)
+from ..progress import progress_bar
 from .tracking import IterationOptions, sweep
 
 ALGORITHMS = ("k-search", "iteration")
-
-
-def modal_model(problem, basis: ModalBasis) -> ReducedModel:
-    d = problem.damping
-    return ReducedModel(
-        Mg=basis.M, Kg=basis.K, aero=basis.unit, width=problem.width,
-        alpha=0.0 if d is None else d.alpha, beta=0.0 if d is None else d.beta,
-        modified=d is not None and d.form == "modified")
-
-
-def ksearch_dataset(problem, solver, model, Phi, mode_numbers, labels, nat_freq, U,
-                    options, n_k=300):
-    """Run the K-search on a reduced model and package the result."""
-    lam, vecs, onsets = ksearch_sweep(model, U, n_k)
-    m = lam.shape[1]
-    energy = np.full((len(U), m, 4), np.nan)
-    from ..structure.modes import deck_energy
-    for i in range(len(U)):
-        for j in range(m):
-            if vecs[i][j] is not None:
-                share, _ = deck_energy(problem.system, np.abs(Phi @ vecs[i][j])[:, None])
-                energy[i, j] = share[0]
-    if onsets:
-        j = min(onsets, key=lambda k: onsets[k][0])
-        Uc, wc = onsets[j]
-        crit = {"status": "flutter", "wind_speed": Uc, "frequency": wc / (2 * np.pi),
-                "mode": mode_numbers[j]}
-    else:
-        crit = {"status": "no-flutter",
-                "reason": f"no branch became unstable between {U[0]:g} and {U[-1]:g} m/s"}
-    attrs = {f"problem_{k}": v for k, v in problem.describe().items()}
-    est = estimates(problem)
-    attrs.update({"estimate_selberg": est["selberg"], "estimate_van_der_put": est["van_der_put"],
-                  "note": "off the critical point, eigenvalues are the k-method's "
-                          "lambda = i w at U = B Re(w) / K"})
-    return make_result(solver=solver, wind_speed=U, modes=mode_numbers, labels=labels,
-                       natural_frequency=nat_freq, eigenvalue=lam, width=problem.width,
-                       converged=np.isfinite(lam), energy_share=energy, critical=crit,
-                       options=options, case=problem.case, extra_attrs=attrs)
 
 
 @register
@@ -99,7 +57,7 @@ class MultimodeSolver(Solver):
         options = dict(modes=int(modes), algorithm=algorithm)
         if algorithm == "k-search":
             options["n_k"] = n_k
-            model = modal_model(problem, basis)
+            model = basis.reduced_model()
             return ksearch_dataset(problem, self.name, model, basis.Phi,
                                    [i + 1 for i in idx],
                                    [problem.modes.labels[i] for i in idx],

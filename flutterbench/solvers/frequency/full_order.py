@@ -1,12 +1,12 @@
 """``full-order``: the paper's Matrix27 method in physical coordinates."""
 from __future__ import annotations
 
-from .base import Solver, register
-from .bases import PhysicalBasis
-from .common import (critical_from_onsets, energy_function, prepare_speeds, select_modes,
+from ..base import Solver, register
+from .physical import PhysicalBasis
+from ..common import (critical_from_onsets, energy_function, prepare_speeds, select_modes,
                      sweep_dataset)
 from .critical import critical_dataset, critical_point
-from .progress import progress_bar
+from ..progress import progress_bar
 from .tracking import IterationOptions, sweep
 
 EIGENSOLVERS = ("newton", "arnoldi")

@@ -55,15 +55,15 @@ from __future__ import annotations
 
 import warnings
 
-from .base import Solver, register
-from .bases import PhysicalBasis
-from .common import prepare_speeds, select_modes
+from ..base import Solver, register
+from ..frequency.physical import PhysicalBasis
+from ..common import prepare_speeds, select_modes
 from .mode_check import (FREQUENCY_SOURCES, INITIAL_CONDITIONS, MIN_PERIODS,
                          MIN_STEPS_PER_PERIOD, ModeCheck, Settings, _number, crossed,
                          locate_onset, midspan_node)
-from .progress import progress_bar
-from .time_result import Table, critical, dataset
-from .tracking import IterationOptions
+from ..progress import progress_bar
+from .history import Table, critical, dataset
+from ..frequency.tracking import IterationOptions
 
 __all__ = ["FREQUENCY_SOURCES", "INITIAL_CONDITIONS", "MIN_PERIODS", "MIN_STEPS_PER_PERIOD",
            "TimeDomainSolver", "midspan_node"]

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..results import make_result, validate
-from .estimates import estimates
+from ...results import make_result, validate
+from ..estimates import estimates
 from .mode_check import Point
 
 
@@ -76,7 +76,7 @@ def dataset(problem, solver, U, idx, table, crit, onsets, histories, checks, opt
         labels=[modes.labels[i] for i in idx], natural_frequency=modes.frequencies[idx],
         eigenvalue=table.lam, width=problem.width, converged=table.converged,
         n_iterations=table.n_iter, correlation=table.corr, critical=crit, options=options,
-        case=problem.case, extra_attrs=attrs)
+        model=problem.metadata(), extra_attrs=attrs)
     dims = ("wind_speed", "mode")
     ds = ds.assign({
         "growth_rate": _var(dims, table.lam.real, "s-1",

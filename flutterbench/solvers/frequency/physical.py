@@ -1,33 +1,31 @@
-"""The two bases a solver can work in, behind one small interface.
+"""The full-order (physical-coordinate) basis of the sparse FE model.
 
-Both solve the quadratic eigenproblem of Eq. (7)/(11) at a given wind speed U
-and response frequency w (which fixes the aeroelastic matrices)::
+:class:`PhysicalBasis` solves the quadratic eigenproblem of Eq. (7)/(11) at
+a wind speed U and response frequency w (which fix the aeroelastic
+matrices)::
 
     (lambda^2 M + lambda D(U, w) + S(U, w)) x = 0,
     S = K - Kae,   D = C - Cae  (or the modified form of Eq. 12)
 
-- :class:`PhysicalBasis`: every DOF of the FE model, sparse.  Only the few
-  eigenvalues near a shift sigma are computed, by shift-invert Arnoldi on
-  the linearisation ``[0 I; -S -D] z = lambda [I 0; 0 M] z``; one sparse LU
-  of the N x N pencil ``P(sigma) = sigma^2 M + sigma D + S`` per solve.  A
-  singular (lumped) M only adds infinite eigenvalues, which shift-invert
-  never returns.  Its fast path (:meth:`PhysicalBasis.track`,
-  :meth:`PhysicalBasis.flutter_point`) solves the converged frequency
-  iteration and the flutter point directly by Newton's method on
-  ``T(lambda; U, w) x = 0`` (:mod:`.newton`), one or two LUs per solve.
-- :class:`ModalBasis`: the first m natural modes; M = I, K = diag(w_i^2),
-  dense and small, all 2m eigenvalues at once.
+on every DOF of the FE model.  Only the few eigenvalues near a shift sigma
+are computed, by shift-invert Arnoldi on the linearisation
+``[0 I; -S -D] z = lambda [I 0; 0 M] z``; one sparse LU of the N x N pencil
+``P(sigma) = sigma^2 M + sigma D + S`` per solve.  A singular (lumped) M
+only adds infinite eigenvalues, which shift-invert never returns.  Its fast
+path (:meth:`PhysicalBasis.track`, :meth:`PhysicalBasis.flutter_point`)
+solves the converged frequency iteration and the flutter point directly by
+Newton's method on ``T(lambda; U, w) x = 0`` (:mod:`.newton`), one or two
+LUs per solve.  The modal counterpart is :class:`.modal.ModalBasis`.
 """
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from ...problem import FlutterProblem, damping_operator
 from . import newton as _newton
 from .pencil import Pencil
-from .problem import FlutterProblem, damping_operator
 from .tracking import TrackState, correlation
 
 #: relative distance of a stored LU's shift (and wind speed) within which the
@@ -192,62 +190,3 @@ class PhysicalBasis:
             return None
         return TrackState(float(r.U), complex(0.0, r.omega), x, True, r.n_iter, corr,
                           factor=r.factor)
-
-
-class ModalBasis:
-    """Modal-superposition basis on the first ``m`` natural modes."""
-
-    kind = "modal"
-
-    def __init__(self, problem: FlutterProblem, n_modes=None):
-        m = problem.modes.n_modes if n_modes is None else int(n_modes)
-        if not 1 <= m <= problem.modes.n_modes:
-            raise ValueError(f"modes must be between 1 and {problem.modes.n_modes} "
-                             f"(the natural modes of the problem), got {n_modes!r}")
-        self.problem = problem
-        self.m = m
-        self.dim = m
-        self.Phi = problem.modes.shapes[:, :m]
-        self.omega0 = problem.modes.omega[:m]
-        self.M = np.eye(m)
-        self.K = np.diag(self.omega0**2)
-        self.patterns = problem.aero.projected_patterns(self.Phi)
-        self.stiff_mask = problem.aero.kinds()
-        d = problem.damping
-        self.C = None if d is None else d.alpha * self.M + d.beta * self.K
-        self.n_solves = 0
-
-    def initial(self, j):
-        e = np.zeros(self.m, complex)
-        e[j] = 1.0
-        return 1j * self.omega0[j], e
-
-    def unit(self, K):
-        """Modal ``(Ks, Cs)`` at reduced frequency K (Kae = w^2 Ks, Cae = w Cs)."""
-        d = self.problem.aero.derivatives(float(K))
-        Ks = np.tensordot(np.where(self.stiff_mask, d, 0.0), self.patterns, axes=1)
-        Cs = np.tensordot(np.where(self.stiff_mask, 0.0, d), self.patterns, axes=1)
-        return Ks, Cs
-
-    def operators(self, U, omega):
-        if U == 0:
-            Kae = Cae = np.zeros((self.m, self.m))
-        else:
-            Ks, Cs = self.unit(self.problem.width * omega / U)
-            Kae, Cae = omega**2 * Ks, omega * Cs
-        D = damping_operator(self.problem, self.C, Kae, Cae)
-        return np.asarray(D), self.K - Kae
-
-    def eig_near(self, U, omega, sigma, k=3, v0=None):
-        D, S = self.operators(U, omega)
-        m = self.m
-        A = np.block([[np.zeros((m, m)), np.eye(m)], [-S, -D]])
-        lam, Z = sla.eig(A)
-        self.n_solves += 1
-        order = np.argsort(np.abs(lam - sigma))[:k]
-        X = Z[:m, order]
-        X = X / np.linalg.norm(X, axis=0)
-        return lam[order], X
-
-    def physical(self, q):
-        return self.Phi @ q

@@ -1,0 +1,88 @@
+"""The top-level API: load a case, solve it, read a result back.
+
+>>> import flutterbench as fb
+>>> case = fb.load_case("case1")
+>>> ds = fb.solve(case, "two-mode", wind_speeds=[0.0, 100.0, 150.0])
+>>> round(float(ds.critical_wind_speed), 1), ds.attrs["status"]
+(137.8, 'flutter')
+"""
+from __future__ import annotations
+
+import inspect
+
+__all__ = ["build_problem", "list_cases", "list_solvers", "load_case", "load_result",
+           "save_result", "solve"]
+
+
+def load_case(name_or_path):
+    """A built-in case by name, or a TOML case file (:func:`flutterbench.cases.get_case`)."""
+    from .cases import get_case
+    return get_case(name_or_path)
+
+
+def list_cases() -> dict:
+    """Built-in case names and a one-line summary of each."""
+    from .cases import list_cases as _list
+    return _list()
+
+
+def list_solvers() -> dict:
+    """Registered solvers (built-in and plugins): name -> class."""
+    from .solvers import available_solvers
+    return available_solvers()
+
+
+def build_problem(case, **options):
+    """A :class:`~flutterbench.problem.FlutterProblem` from a case, a case name
+    or a TOML path (options: :func:`flutterbench.cases.build_problem`)."""
+    from .cases import build_problem as _build
+    return _build(case, **options)
+
+
+def _problem_options():
+    from .cases import build_problem as _build
+    sig = inspect.signature(_build)
+    return [p.name for p in sig.parameters.values() if p.kind is p.KEYWORD_ONLY]
+
+
+def solve(problem, solver="full-order", **options):
+    """Flutter analysis of a problem, a case, a case name or a TOML path.
+
+    Parameters
+    ----------
+    problem : FlutterProblem, Case, str or Path
+    solver : str or Solver
+        A registered solver name (see :func:`list_solvers`).
+    **options
+        Options of the problem (those of :func:`flutterbench.cases.build_problem`,
+        e.g. ``damping_ratio``, ``derivatives``; only when ``problem`` is not
+        already a FlutterProblem) and of the solver (e.g. ``wind_speeds``).
+
+    Returns
+    -------
+    xarray.Dataset
+        The result (see :mod:`flutterbench.results`).
+    """
+    from .problem import FlutterProblem
+    from .solvers import get_solver
+    s = get_solver(solver)
+    names = _problem_options()
+    popts = {k: options.pop(k) for k in list(options) if k in names}
+    if not isinstance(problem, FlutterProblem):
+        problem = build_problem(problem, **popts)
+    elif popts:
+        raise TypeError(f"problem options ({', '.join(popts)}) need a case, not an already "
+                        f"built FlutterProblem")
+    return s.run(problem, **options)
+
+
+def load_result(path):
+    """Read a result Dataset written by :func:`save_result` (or ``-o`` of the CLI)."""
+    from .results import load_result as _load
+    return _load(path)
+
+
+def save_result(ds, path):
+    """Write a result Dataset to netCDF (complex values and flags round-trip)."""
+    from .results import save_result as _save
+    return _save(ds, path)

@@ -1,0 +1,1 @@
+"""Frequency-domain solvers: full-order, multimode and two-mode, and their numerics."""

@@ -1,0 +1,83 @@
+"""The modal-superposition basis: the first m natural modes of a problem.
+
+In mass-normalised modal coordinates q (x = Phi q) the quadratic
+eigenproblem of Eq. (7)/(11) has M = I, K = diag(w_i^2) and the projected
+aeroelastic matrices ``Phi^T Kae Phi``, ``Phi^T Cae Phi``: dense and small,
+all 2m eigenvalues at once.  :meth:`ModalBasis.reduced_model` gives the same
+projection as the :class:`~.ksearch.ReducedModel` of the K-search.  The
+full-order counterpart is :class:`.physical.PhysicalBasis`.
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg as sla
+
+from ...problem import FlutterProblem, damping_operator
+from .ksearch import ReducedModel
+
+
+class ModalBasis:
+    """Modal-superposition basis on the first ``m`` natural modes."""
+
+    kind = "modal"
+
+    def __init__(self, problem: FlutterProblem, n_modes=None):
+        m = problem.modes.n_modes if n_modes is None else int(n_modes)
+        if not 1 <= m <= problem.modes.n_modes:
+            raise ValueError(f"modes must be between 1 and {problem.modes.n_modes} "
+                             f"(the natural modes of the problem), got {n_modes!r}")
+        self.problem = problem
+        self.m = m
+        self.dim = m
+        self.Phi = problem.modes.shapes[:, :m]
+        self.omega0 = problem.modes.omega[:m]
+        self.M = np.eye(m)
+        self.K = np.diag(self.omega0**2)
+        self.patterns = problem.aero.projected_patterns(self.Phi)
+        self.stiff_mask = problem.aero.kinds()
+        d = problem.damping
+        self.C = None if d is None else d.alpha * self.M + d.beta * self.K
+        self.n_solves = 0
+
+    def initial(self, j):
+        e = np.zeros(self.m, complex)
+        e[j] = 1.0
+        return 1j * self.omega0[j], e
+
+    def unit(self, K):
+        """Modal ``(Ks, Cs)`` at reduced frequency K (Kae = w^2 Ks, Cae = w Cs)."""
+        d = self.problem.aero.derivatives(float(K))
+        Ks = np.tensordot(np.where(self.stiff_mask, d, 0.0), self.patterns, axes=1)
+        Cs = np.tensordot(np.where(self.stiff_mask, 0.0, d), self.patterns, axes=1)
+        return Ks, Cs
+
+    def operators(self, U, omega):
+        if U == 0:
+            Kae = Cae = np.zeros((self.m, self.m))
+        else:
+            Ks, Cs = self.unit(self.problem.width * omega / U)
+            Kae, Cae = omega**2 * Ks, omega * Cs
+        D = damping_operator(self.problem, self.C, Kae, Cae)
+        return np.asarray(D), self.K - Kae
+
+    def eig_near(self, U, omega, sigma, k=3, v0=None):
+        D, S = self.operators(U, omega)
+        m = self.m
+        A = np.block([[np.zeros((m, m)), np.eye(m)], [-S, -D]])
+        lam, Z = sla.eig(A)
+        self.n_solves += 1
+        order = np.argsort(np.abs(lam - sigma))[:k]
+        X = Z[:m, order]
+        X = X / np.linalg.norm(X, axis=0)
+        return lam[order], X
+
+    def physical(self, q):
+        return self.Phi @ q
+
+    def reduced_model(self) -> ReducedModel:
+        """The basis as the K-search's :class:`~.ksearch.ReducedModel`."""
+        d = self.problem.damping
+        return ReducedModel(
+            Mg=self.M, Kg=self.K, aero=self.unit, width=self.problem.width,
+            alpha=0.0 if d is None else d.alpha, beta=0.0 if d is None else d.beta,
+            modified=d is not None and d.form == "modified")

@@ -1,0 +1,1 @@
+"""The time-domain solver: integration of the full-order equations and growth-rate measurement."""
