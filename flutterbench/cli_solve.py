@@ -86,11 +86,12 @@ def _solve(p):
     def run(args):
         from .results import save_result, summary
         from .cases import build_problem
-        from .solvers import get_solver
+        from .solvers import available_solvers, get_solver
         solver = get_solver(args.solver)
-        if args.critical_only and "critical_only" not in solver.option_names():
+        if args.critical_only and not solver.supports_critical_only():
+            able = [k for k, v in available_solvers().items() if v.supports_critical_only()]
             raise UsageError(f"--critical-only: solver {solver.name!r} has no critical-only "
-                             f"mode (use --solver full-order)")
+                             f"mode (solvers that have one: {', '.join(able)})")
         modes = _modes_option(solver.name, args.modes)
         damping = "case" if args.damping is None else (args.damping or None)
         damping_modes = None

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .aero import AeroelasticModel
+from .band import Band, first_torsion_mode, modes_up_to
 from .structure import AssembledSystem, Modes
 from .structure import damping as _damping
 
@@ -79,6 +80,9 @@ class FlutterProblem:
         What was assumed or reconstructed rather than published.
     derivatives_source : str
         Where the flutter derivatives come from (a name or a file path).
+    band : Band or None
+        How ``modes`` was chosen (:func:`flutterbench.band.flutter_band`);
+        None when the number of modes was given.
     """
 
     system: AssembledSystem
@@ -90,7 +94,9 @@ class FlutterProblem:
     description: str = ""
     assumptions: tuple = ()
     derivatives_source: str = ""
+    band: Band | None = None
     options: dict = field(default_factory=dict)
+    _cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def width(self) -> float:
@@ -107,6 +113,26 @@ class FlutterProblem:
             return None
         d = self.damping
         return (d.alpha * self.system.M + d.beta * self.system.K).tocsr()
+
+    @property
+    def torsion_frequency(self) -> float:
+        """Frequency (Hz) of the first torsion-dominated deck mode, NaN if none
+        is known (from the band, else from the problem's modes)."""
+        if self.band is not None and self.band.torsion_mode:
+            return self.band.torsion_frequency
+        t = first_torsion_mode(self.modes)
+        return float("nan") if t is None else float(self.modes.frequencies[t])
+
+    def extended_modes(self, f_max: float, at_least: int = 1) -> Modes:
+        """Natural modes up to ``f_max`` (Hz), at least ``at_least`` of them
+        (cached; the problem's own ``modes`` when they already reach that far)."""
+        m = self.modes
+        if m.n_modes >= at_least and m.frequencies[-1] >= f_max:
+            return m
+        key = ("modes", float(f_max), int(at_least))
+        if key not in self._cache:
+            self._cache[key] = modes_up_to(self.system, f_max, at_least)
+        return self._cache[key]
 
     def metadata(self) -> dict:
         """Model attributes of a result: ``model_name``, ``model_description``,
@@ -125,6 +151,8 @@ class FlutterProblem:
         ``damping_fit_modes`` and ``damping_mode_ratios`` (the resulting ratio
         of each natural mode)."""
         out = {"formulation": self.formulation, "n_natural_modes": self.modes.n_modes,
+               "natural_modes_rule": (self.band.rule if self.band is not None
+                                      else "given number of modes"),
                "derivatives": getattr(self.aero.derivatives, "name", "derivatives"),
                "derivative_convention": self.aero.derivatives.convention.name,
                "mass_kind": self.system.mass_kind, "n_dofs": self.system.n_dofs}

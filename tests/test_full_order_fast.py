@@ -105,8 +105,8 @@ def test_cli_critical_only(capsys, sweep_result):
     assert lo < s["critical_wind_speed"] < hi
 
 
-def test_cli_critical_only_needs_full_order(capsys):
-    assert main(["solve", "case1", "--solver", "two-mode", "--critical-only"]) == 2
+def test_cli_critical_only_refused_by_a_solver_without_one(capsys):
+    assert main(["solve", "case1", "--solver", "time-domain", "--critical-only"]) == 2
     err = capsys.readouterr().err
     assert "critical-only" in err and "Traceback" not in err
 

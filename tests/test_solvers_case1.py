@@ -101,7 +101,7 @@ def test_modes_beyond_dofs():
 
 
 def test_multimode_modes_beyond_problem(problem):
-    with pytest.raises(ValueError, match="exceeds"):
+    with pytest.raises(ValueError, match="between 1 and 10"):
         solve(problem, "multimode", wind_speeds=SPEEDS, modes=11)
 
 

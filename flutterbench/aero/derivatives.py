@@ -8,6 +8,8 @@ is ``U / (f B) = 2 pi / K``.
 """
 from __future__ import annotations
 
+import contextlib
+
 import numpy as np
 
 from .conventions import DERIVATIVE_NAMES, convert, get_convention
@@ -54,6 +56,15 @@ class FlutterDerivatives:
         if np.any(~(K > 0)):
             raise ValueError("reduced frequency K = B w / U must be positive")
         return self._canonical(K)
+
+    @contextlib.contextmanager
+    def deferred_range_policy(self):
+        """Within this context a set defined on a limited range (a table)
+        answers requests outside it silently (clamped, or extrapolated if that
+        is its policy): the solver template applies the set's out-of-range
+        policy where the result depends on it, at the critical point.  A
+        closed-form set is unaffected."""
+        yield self
 
     def values(self, K, convention="full-width"):
         """Derivatives at K in any convention."""

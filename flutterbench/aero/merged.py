@@ -17,6 +17,8 @@ come from ``primary``, all others from ``fallback``.
 """
 from __future__ import annotations
 
+import contextlib
+
 import numpy as np
 
 from .conventions import DERIVATIVE_NAMES
@@ -63,6 +65,16 @@ class MergedDerivatives(FlutterDerivatives):
     @property
     def reduced_velocity_range(self):
         return self.primary.reduced_velocity_range
+
+    @property
+    def out_of_range(self):
+        """The primary set's out-of-range policy ('' for a closed form)."""
+        return getattr(self.primary, "out_of_range", "")
+
+    @contextlib.contextmanager
+    def deferred_range_policy(self):
+        with self.primary.deferred_range_policy(), self.fallback.deferred_range_policy():
+            yield self
 
     def _canonical(self, K):
         out = np.array(self.fallback(K), dtype=float)

@@ -41,6 +41,7 @@ the default ``'warn-clamp'`` clamps and warns once per table
 """
 from __future__ import annotations
 
+import contextlib
 import csv
 import re
 import warnings
@@ -176,6 +177,15 @@ class TabulatedDerivatives(FlutterDerivatives):
         self._interp = PchipInterpolator(ur, self._values, axis=1, extrapolate=False)
         self._slope = self._interp.derivative()
         self._warned = False
+        self._deferred = 0
+
+    @contextlib.contextmanager
+    def deferred_range_policy(self):
+        self._deferred += 1
+        try:
+            yield self
+        finally:
+            self._deferred -= 1
 
     @staticmethod
     def _values_array(values, n, where):
@@ -256,7 +266,7 @@ class TabulatedDerivatives(FlutterDerivatives):
         ur = 2 * np.pi / K
         lo, hi = self.reduced_velocity_range
         outside = (ur < lo) | (ur > hi)
-        if np.any(outside):
+        if np.any(outside) and not self._deferred:
             bad = ur[outside]
             span = f"{bad.min():.6g}" if bad.size == 1 else f"{bad.min():.6g}..{bad.max():.6g}"
             what = (f"flutter derivatives {self.name!r} requested at U/(fB) = {span}, "

@@ -8,12 +8,13 @@ from __future__ import annotations
 import numpy as np
 
 from ..aero import AeroelasticModel, get_derivatives
+from ..band import flutter_band
 from ..problem import FlutterProblem, make_damping
 from ..structure import assemble, natural_modes
 from .case import Case
 
 
-def build_problem(case, *, n_modes: int = 10, formulation: str = "lumped",
+def build_problem(case, *, n_modes: int | None = None, formulation: str = "lumped",
                   derivatives=None, damping_ratio="case", damping_fit: str = "least-squares",
                   damping_form: str = "rayleigh", damping_modes=None) -> FlutterProblem:
     """Assemble a flutter problem from a case (a :class:`Case`, a name or a TOML path).
@@ -21,8 +22,11 @@ def build_problem(case, *, n_modes: int = 10, formulation: str = "lumped",
     Parameters
     ----------
     case : Case, str or Path
-    n_modes : int
-        Natural modes computed (basis of ``multimode``, modes tracked).
+    n_modes : int, optional
+        Number of natural modes computed (the lowest ones; the multimode
+        basis and the modes full-order tracks choose from them).  Default:
+        the flutter band, every mode up to 2.5 times the frequency of the
+        first torsional deck mode, at least 10 (:func:`flutterbench.band.flutter_band`).
     formulation : {'lumped', 'consistent'}
         Aeroelastic matrix formulation.
     derivatives : FlutterDerivatives or str, optional
@@ -35,24 +39,32 @@ def build_problem(case, *, n_modes: int = 10, formulation: str = "lumped",
     damping_form : {'rayleigh', 'modified'}
         Plain Rayleigh damping or the paper's Eq. (12).
     damping_modes : sequence of int, optional
-        1-based modes the Rayleigh fit uses (default: all ``n_modes``).
+        1-based modes the Rayleigh fit uses (default: all natural modes
+        computed).
 
     Examples
     --------
     >>> p = build_problem("case1", n_modes=3)
     >>> p.name, p.modes.labels
     ('case1', ('S-V', 'S-T', 'S-L'))
+    >>> build_problem("case1").band.rule
+    'natural modes up to 2.5 x the first torsional deck mode (mode 2, S-T, 0.5028 Hz) = 1.257 Hz, at least 10'
     """
     from . import get_case  # noqa: PLC0415 (the package imports this module)
     if not isinstance(case, Case):
         case = get_case(case)
-    if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) or n_modes < 1:
+    if n_modes is not None and (isinstance(n_modes, bool) or not isinstance(
+            n_modes, (int, np.integer)) or n_modes < 1):
         raise ValueError(f"n_modes must be a positive integer, got {n_modes!r}")
     system = assemble(case.structure, case.mass_kind)
-    if n_modes > system.n_dofs - 2:
-        raise ValueError(f"n_modes={n_modes} exceeds what the model's "
-                         f"{system.n_dofs} DOFs allow")
-    modes = natural_modes(system, int(n_modes))
+    band = None
+    if n_modes is None:
+        modes, band = flutter_band(system)
+    else:
+        if n_modes > system.n_dofs - 2:
+            raise ValueError(f"n_modes={n_modes} exceeds what the model's "
+                             f"{system.n_dofs} DOFs allow")
+        modes = natural_modes(system, int(n_modes))
     if derivatives is not None:
         case = case.with_derivatives(derivatives)
     aero = AeroelasticModel(system, get_derivatives(case.derivatives,
@@ -64,4 +76,4 @@ def build_problem(case, *, n_modes: int = 10, formulation: str = "lumped",
         damping = make_damping(modes, float(ratio), damping_fit, damping_form, damping_modes)
     return FlutterProblem(system, modes, aero, damping, formulation, name=case.name,
                           description=case.description, assumptions=tuple(case.assumptions),
-                          derivatives_source=str(case.derivatives))
+                          derivatives_source=str(case.derivatives), band=band)

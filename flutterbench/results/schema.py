@@ -17,29 +17,36 @@ from .. import __version__
 
 ENERGY_COMPONENTS = ("vertical", "lateral", "torsional", "longitudinal")
 
+#: name -> (units, short long_name for plot labels, comment with the details)
 _ATTRS = {
-    "wind_speed": ("m s-1", "mean wind speed"),
-    "mode": ("1", "tracked mode number (1-based natural mode it starts from)"),
-    "mode_label": ("1", "natural mode label (S/A symmetric/antisymmetric; V, L, T, LS)"),
-    "natural_frequency": ("Hz", "natural frequency of the mode at zero wind"),
-    "eigenvalue": ("s-1", "complex eigenvalue lambda = sigma + i omega of the tracked mode"),
-    "frequency": ("Hz", "damped frequency Im(lambda) / (2 pi)"),
-    "damping_ratio": ("1", "damping ratio -Re(lambda) / |lambda| (negative: unstable)"),
-    "reduced_velocity": ("1", "reduced velocity U / (f B)"),
-    "converged": ("1", "frequency iteration converged (1) or not (0)"),
-    "n_iterations": ("1", "number of eigen-solves in the frequency iteration"),
-    "correlation": ("1", "Eq. (15) correlation of the mode shape with the previous speed"),
-    "energy_share": ("1", "share of the deck's modal kinetic energy by direction"),
-    "critical_wind_speed": ("m s-1", "critical flutter wind speed"),
-    "critical_frequency": ("Hz", "flutter frequency"),
-    "critical_mode": ("1", "mode that flutters first (0: none)"),
-    "critical_reduced_velocity": ("1", "reduced velocity U/(fB) at flutter"),
+    "wind_speed": ("m s-1", "wind speed", "mean wind speed"),
+    "mode": ("1", "mode", "tracked mode number (the 1-based natural mode it starts from)"),
+    "mode_label": ("1", "mode label",
+                   "S/A symmetric/antisymmetric; V, L, T, LS vertical, lateral, torsional, "
+                   "longitudinal sway (dominant share of the deck's kinetic energy)"),
+    "natural_frequency": ("Hz", "natural frequency", "frequency of the mode at zero wind"),
+    "eigenvalue": ("s-1", "eigenvalue",
+                   "complex eigenvalue lambda = sigma + i omega of the tracked mode"),
+    "frequency": ("Hz", "frequency", "damped frequency Im(lambda) / (2 pi)"),
+    "damping_ratio": ("1", "damping ratio", "-Re(lambda) / |lambda| (negative: unstable)"),
+    "reduced_velocity": ("1", "reduced velocity", "U / (f B)"),
+    "converged": ("1", "converged", "the solution of the point converged (1) or not (0)"),
+    "n_iterations": ("1", "iterations", "eigen-solves or iterations spent on the point"),
+    "correlation": ("1", "shape correlation",
+                    "Eq. (15) correlation of the mode shape with the previous speed "
+                    "(mass-weighted in physical coordinates)"),
+    "energy_share": ("1", "deck energy share",
+                     "share of the deck's modal kinetic energy by direction"),
+    "critical_wind_speed": ("m s-1", "critical wind speed", "critical flutter wind speed"),
+    "critical_frequency": ("Hz", "flutter frequency", "frequency at the critical point"),
+    "critical_mode": ("1", "critical mode", "natural mode that flutters first (0: none)"),
+    "critical_reduced_velocity": ("1", "critical reduced velocity", "U/(fB) at flutter"),
 }
 
 
 def _attrs(name):
-    units, long_name = _ATTRS[name]
-    return {"units": units, "long_name": long_name}
+    units, long_name, comment = _ATTRS[name]
+    return {"units": units, "long_name": long_name, "comment": comment}
 
 
 def make_result(*, solver, wind_speed, modes, labels, natural_frequency, eigenvalue,
@@ -118,7 +125,7 @@ def make_result(*, solver, wind_speed, modes, labels, natural_frequency, eigenva
     }
     if energy_share is not None:
         coords["component"] = ("component", np.array(ENERGY_COMPONENTS),
-                               {"long_name": "direction of deck motion"})
+                               {"long_name": "direction", "comment": "direction of deck motion"})
     attrs = {
         "Conventions": "CF-1.8",
         "title": f"flutter analysis ({solver})",

@@ -1,14 +1,30 @@
 """Flutter solvers behind one interface.
 
-Layout: :mod:`.base` (the :class:`Solver` template and its contract),
-:mod:`.registry` is in :mod:`.base` for now; :mod:`.frequency` holds the
-frequency-domain solvers (``full-order``, ``multimode``, ``two-mode``) and
-their numerics, :mod:`.time` the ``time-domain`` solver.
+- :mod:`.base`: the :class:`Solver` template (its docstring is the contract
+  of a new solver), :class:`Outcome`, :class:`Critical`, option helpers;
+- :mod:`.sweep` and :mod:`.reduced_frequency`: the two family templates
+  (:class:`SweepSolver`: follow modes along the wind speeds;
+  :class:`ReducedFrequencySolver`: search over K = B w / U);
+- :mod:`.registry`: built-in solvers and entry-point plugins;
+- :mod:`.selection` (the ``modes`` option), :mod:`.certificate` (no lower
+  flutter), :mod:`.speeds`, :mod:`.estimates`, :mod:`.energy`;
+- :mod:`.frequency`: ``full-order``, ``multimode``, ``two-mode`` and their
+  numerics (sparse pencil, Newton, tracking, K-search, bases);
+- :mod:`.time`: ``time-domain`` (integration and growth measurement).
 """
 from ..problem import Damping, FlutterProblem
-from .base import (ENTRY_POINT_GROUP, Solver, available_solvers, check_wind_speeds,
-                   get_solver, register, speed_range)
+from .base import COMMON_OPTIONS, Critical, Job, Outcome, Solver, choice, number
+from .frequency.ksearch import ReducedModel
+from .frequency.modal import ModalBasis
+from .reduced_frequency import Reduced, ReducedFrequencySolver
+from .registry import (ENTRY_POINT_GROUP, available_solvers, get_solver, refresh as
+                       refresh_plugins, register)
+from .speeds import check_wind_speeds, speed_range
+from .state import State, crossed
+from .sweep import SweepSolver
 
-__all__ = ["ENTRY_POINT_GROUP", "Damping", "FlutterProblem", "Solver",
-           "available_solvers", "check_wind_speeds", "get_solver", "register",
-           "speed_range"]
+__all__ = ["COMMON_OPTIONS", "Critical", "Damping", "ENTRY_POINT_GROUP", "FlutterProblem",
+           "Job", "ModalBasis", "Outcome", "Reduced", "ReducedFrequencySolver",
+           "ReducedModel", "Solver", "State", "SweepSolver", "available_solvers",
+           "check_wind_speeds", "choice", "crossed", "get_solver", "number",
+           "refresh_plugins", "register", "speed_range"]

@@ -151,7 +151,43 @@ def track_branches(model: ReducedModel, K_grid, start_modes, min_correlation=0.8
     return branches
 
 
-def _solve_near(model, K, ref_vec, ref_w):
+def refine_eig(model: ReducedModel, K, w0, q0, tol=1e-13, max_iter=10):
+    """The eigenpair of ``sum_p w^p P_p(K) q = 0`` near ``(w0, q0)`` by Newton's
+    method on the bordered system ``[P(w), P'(w) q; c^H, 0]`` (c = q0): one
+    small linear solve per step instead of a dense eigen-solve of all 2m (or
+    3m) eigenvalues.  Returns (w, q) or None when it does not converge."""
+    C = model.coefficients(K)
+    q = np.asarray(q0, complex)
+    c = q / np.vdot(q, q)
+    q = q / np.vdot(c, q)
+    w = complex(w0)
+    m = len(q)
+    J = np.zeros((m + 1, m + 1), complex)
+    J[m, :m] = np.conj(c)
+    for _ in range(max_iter):
+        P = sum(w**p * Cp for p, Cp in enumerate(C))
+        dP = sum(p * w**(p - 1) * Cp for p, Cp in enumerate(C) if p)
+        J[:m, :m], J[:m, m] = P, dP @ q
+        try:
+            step = np.linalg.solve(J, -np.concatenate([P @ q, [np.vdot(c, q) - 1]]))
+        except np.linalg.LinAlgError:
+            return None
+        q, w = q + step[:m], w + step[m]
+        if not np.isfinite(w):
+            return None
+        if abs(step[m]) <= tol * max(abs(w), 1e-300):
+            nrm = np.linalg.norm(q)
+            return w, q / nrm
+    return None
+
+
+def _solve_near(model, K, ref_vec, ref_w, min_correlation=0.95):
+    """The eigenpair at K that continues (ref_w, ref_vec): Newton from the
+    reference when it converges onto the same shape, else the dense solve
+    and the best Eq. (15) match."""
+    hit = refine_eig(model, K, ref_w, ref_vec)
+    if hit is not None and hit[0].real > 0 and correlation(ref_vec, hit[1]) >= min_correlation:
+        return hit
     w, Q = model.solve(K)
     i = _match(w, Q, ref_vec, ref_w)
     return w[i], Q[:, i]
@@ -208,6 +244,63 @@ def k_grid(model: ReducedModel, wind_speeds, n=300):
     return np.geomspace(K_hi, K_lo, n)
 
 
+def ksearch_table(model: ReducedModel, branches, wind_speeds):
+    """Eigenvalues ``lambda = i w`` of tracked branches at the given speeds.
+
+    Returns
+    -------
+    lam : complex ndarray, shape (n, m)
+    vecs : list of lists of vectors (None where a branch does not reach U)
+    """
+    U = np.asarray(wind_speeds, float)
+    m = len(branches)
+    w_nat = np.sqrt(np.diag(model.Kg) / np.diag(model.Mg))
+    lam = np.full((len(U), m), np.nan + 0j)
+    vecs = [[None] * m for _ in U]
+    w0, Q0 = model.still_air()
+    for c, br in enumerate(branches):
+        j = br.mode
+        e = np.zeros(model.Mg.shape[0], complex)
+        e[j] = 1
+        k0 = _match(w0, Q0, e, w_nat[j])
+        for i, u in enumerate(U):
+            if u == 0:
+                lam[i, c] = 1j * w0[k0]
+                vecs[i][c] = Q0[:, k0]
+            else:
+                w, q = branch_at_speed(model, br, u)
+                lam[i, c] = 1j * w
+                vecs[i][c] = q
+    return lam, vecs
+
+
+def ksearch_onsets(model: ReducedModel, branches, wind_speeds, dips=True):
+    """The first onset of each branch within the speeds (refining dips of its
+    damping between grid points when ``dips``).
+
+    Returns
+    -------
+    dict branch position -> (U_cr, w_cr, q_cr)
+    """
+    U = np.asarray(wind_speeds, float)
+    onsets = {}
+    for c, br in enumerate(branches):
+        hits = [branch_onset_state(model, br)]
+        if dips:
+            hits.append(branch_dip_onset(model, br))
+        best = None
+        for hit in hits:
+            if hit is None:
+                continue
+            Kc, wc, q = hit
+            Uc = model.width * wc.real / Kc
+            if U[0] <= Uc <= U[-1] and (best is None or Uc < best[0]):
+                best = (Uc, wc.real, q)
+        if best is not None:
+            onsets[c] = best
+    return onsets
+
+
 def ksearch_sweep(model: ReducedModel, wind_speeds, n_k=300):
     """Branches, eigenvalues ``lambda = i w`` at the speeds, and onsets.
 
@@ -220,28 +313,56 @@ def ksearch_sweep(model: ReducedModel, wind_speeds, n_k=300):
     U = np.asarray(wind_speeds, float)
     m = model.Mg.shape[0]
     branches = track_branches(model, k_grid(model, U, n_k), range(m))
-    w_nat = np.sqrt(np.diag(model.Kg) / np.diag(model.Mg))
-    lam = np.full((len(U), m), np.nan + 0j)
-    vecs = [[None] * m for _ in U]
-    w0, Q0 = model.still_air()
-    for j, br in enumerate(branches):
-        e = np.zeros(m, complex)
-        e[j] = 1
-        k0 = _match(w0, Q0, e, w_nat[j])
-        for i, u in enumerate(U):
-            if u == 0:
-                lam[i, j] = 1j * w0[k0]
-                vecs[i][j] = Q0[:, k0]
-            else:
-                w, q = branch_at_speed(model, br, u)
-                lam[i, j] = 1j * w
-                vecs[i][j] = q
-    onsets = {}
-    for j, br in enumerate(branches):
-        hit = branch_onset(model, br)
-        if hit is not None:
-            Kc, wc = hit
-            Uc = model.width * wc.real / Kc
-            if U[0] <= Uc <= U[-1]:
-                onsets[j] = (Uc, wc.real)
+    lam, vecs = ksearch_table(model, branches, U)
+    onsets = {c: o[:2] for c, o in ksearch_onsets(model, branches, U, dips=False).items()}
     return lam, vecs, onsets
+
+
+#: a branch whose damping Im(w)/|w| dips below this between grid points is refined
+DIP_ZETA = 0.02
+_GOLDEN = (np.sqrt(5.0) - 1) / 2
+
+
+def branch_dip_onset(model: ReducedModel, br: Branch, tol=1e-9, xtol=1e-4):
+    """Onset hidden between K grid points: where the branch's damping ratio
+    ``Im(w) / |w|`` has a dip towards zero, minimise it by golden section in K
+    and, if it goes negative, return the onset (K, w, q) as
+    :func:`branch_onset_state` does; None otherwise."""
+    w = br.w
+    z = w.imag / np.maximum(np.abs(w), 1e-300)
+    neg = np.flatnonzero(z < -tol)
+    end = neg[0] if len(neg) else len(z)        # dips after the first crossing do not matter
+    for i in range(1, min(end, len(z) - 1)):
+        eps = 1e-9 + 1e-6 * abs(z[i])
+        if not (0 < z[i] < DIP_ZETA and z[i] < z[i - 1] - eps and z[i] <= z[i + 1] + eps):
+            continue
+        ref_v, ref_w = br.Q[i - 1], br.w[i - 1]
+        hi, lo = br.K[i - 1], br.K[i + 1]          # descending K
+
+        def zeta(K):
+            wk, _ = _solve_near(model, K, ref_v, ref_w)
+            return wk.imag / abs(wk)
+
+        a, b = lo, hi
+        x1, x2 = b - _GOLDEN * (b - a), a + _GOLDEN * (b - a)
+        f1, f2 = zeta(x1), zeta(x2)
+        while b - a > xtol * b and min(f1, f2) >= -tol:
+            if f1 < f2:
+                b, x2, f2 = x2, x1, f1
+                x1 = b - _GOLDEN * (b - a)
+                f1 = zeta(x1)
+            else:
+                a, x1, f1 = x1, x2, f2
+                x2 = a + _GOLDEN * (b - a)
+                f2 = zeta(x2)
+        if min(f1, f2) >= -tol:
+            continue
+        Kneg = x1 if f1 < f2 else x2
+
+        def f(K):
+            return _solve_near(model, K, ref_v, ref_w)[0].imag
+
+        Kc = brentq(f, Kneg, hi, xtol=1e-12 * hi, rtol=1e-14)
+        wc, qc = _solve_near(model, Kc, ref_v, ref_w)
+        return Kc, wc, qc
+    return None

@@ -14,23 +14,39 @@ import scipy.linalg as sla
 
 from ...problem import FlutterProblem, damping_operator
 from .ksearch import ReducedModel
+from .tracking import correlation
 
 
 class ModalBasis:
-    """Modal-superposition basis on the first ``m`` natural modes."""
+    """Modal-superposition basis on natural modes of a problem.
+
+    Parameters
+    ----------
+    problem : FlutterProblem
+    indices : sequence of int, optional
+        0-based natural modes in the basis (default: all of ``natural``).
+    natural : Modes, optional
+        The natural modes to choose from (default: ``problem.modes``; the
+        certificate passes an enlarged set).
+    """
 
     kind = "modal"
 
-    def __init__(self, problem: FlutterProblem, n_modes=None):
-        m = problem.modes.n_modes if n_modes is None else int(n_modes)
-        if not 1 <= m <= problem.modes.n_modes:
-            raise ValueError(f"modes must be between 1 and {problem.modes.n_modes} "
-                             f"(the natural modes of the problem), got {n_modes!r}")
+    def __init__(self, problem: FlutterProblem, indices=None, natural=None):
+        natural = problem.modes if natural is None else natural
+        idx = list(range(natural.n_modes)) if indices is None else [int(i) for i in indices]
+        if not idx or min(idx) < 0 or max(idx) >= natural.n_modes:
+            raise ValueError(f"modal basis: mode indices must be in 0..{natural.n_modes - 1}, "
+                             f"got {indices!r}")
+        m = len(idx)
         self.problem = problem
+        self.natural = natural
+        self.indices = idx
+        self._position = {j: k for k, j in enumerate(idx)}
         self.m = m
         self.dim = m
-        self.Phi = problem.modes.shapes[:, :m]
-        self.omega0 = problem.modes.omega[:m]
+        self.Phi = natural.shapes[:, idx]
+        self.omega0 = natural.omega[idx]
         self.M = np.eye(m)
         self.K = np.diag(self.omega0**2)
         self.patterns = problem.aero.projected_patterns(self.Phi)
@@ -40,9 +56,16 @@ class ModalBasis:
         self.n_solves = 0
 
     def initial(self, j):
+        """Eigenvalue and vector of natural mode j (0-based) at U = 0."""
+        k = self._position[j]
         e = np.zeros(self.m, complex)
-        e[j] = 1.0
-        return 1j * self.omega0[j], e
+        e[k] = 1.0
+        return 1j * self.omega0[k], e
+
+    @staticmethod
+    def correlation(a, b) -> float:
+        """Eq. (15) in mass-normalised modal coordinates (M = I)."""
+        return correlation(a, b)
 
     def unit(self, K):
         """Modal ``(Ks, Cs)`` at reduced frequency K (Kae = w^2 Ks, Cae = w Cs)."""

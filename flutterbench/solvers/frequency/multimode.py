@@ -1,71 +1,106 @@
-"""``multimode``: modal superposition on the first m natural modes (M-S method)."""
+"""``multimode``: modal superposition on natural modes (the paper's M-S method)."""
 from __future__ import annotations
 
-import numpy as np
+from dataclasses import dataclass
 
-from ..base import Solver, register
+from ..base import choice, number
+from ..energy import energy_shares
+from ..reduced_frequency import Reduced, ReducedFrequencySolver
+from ..registry import register
+from ..sweep import SweepSolver
 from .modal import ModalBasis
-from ..common import (critical_from_onsets, energy_function, ksearch_dataset, prepare_speeds,
-                      select_modes, sweep_dataset)
-from ..progress import progress_bar
-from .tracking import IterationOptions, sweep
+from .tracking import IterationOptions, TrackState, advance, iterate_frequency, locate_onset
 
 ALGORITHMS = ("k-search", "iteration")
 
 
+@dataclass
+class _Context:
+    basis: ModalBasis
+    algorithm: str
+    n_k: int
+    opts: IterationOptions
+    energy: object
+
+
 @register
-class MultimodeSolver(Solver):
-    """Modal superposition over the first m natural modes ("M-S method")."""
+class MultimodeSolver(ReducedFrequencySolver, SweepSolver):
+    """Modal superposition over natural modes ("M-S method").
+
+    The basis (``modes``) defaults to every natural mode of the problem,
+    which by default is the flutter band (:mod:`flutterbench.band`).
+    ``algorithm='k-search'`` (default) is the single-parameter search over
+    K = B w / U of :class:`~..reduced_frequency.ReducedFrequencySolver`;
+    ``'iteration'`` is the full-order procedure (frequency iteration per mode
+    and speed) on the modal basis, through :class:`~..sweep.SweepSolver`.
+    """
 
     name = "multimode"
-    description = ("first m natural modes; single-parameter search over K = B w / U "
-                   "(default) or per-speed frequency iteration")
+    description = ("natural modes of the flutter band; single-parameter search over "
+                   "K = B w / U (default) or per-speed frequency iteration")
     basis = "modal"
-    max_modes = None
+    default_modes = "basis"
 
-    def solve(self, problem, *, wind_speeds=None, modes=10, algorithm="k-search",
-              n_k=300, tol=1e-8, max_iter=50, min_correlation=0.9, progress=False):
-        """Multimode flutter analysis.
+    def _setup(self, problem, modes, *, algorithm="k-search", n_k=300, tol=1e-8, max_iter=50,
+               min_correlation=0.9):
+        """Options.
 
         Parameters
         ----------
-        problem : FlutterProblem
-        wind_speeds : array_like, shape (n,), m s-1, optional
-        modes : int
-            Number m of natural modes in the basis (at most the problem's).
         algorithm : {'k-search', 'iteration'}
             ``k-search``: one eigen-solve per reduced frequency, no iteration;
-            ``iteration``: the full-order procedure (frequency iteration per
-            mode and speed) on the modal basis.
+            ``iteration``: the full-order procedure on the modal basis.
         n_k : int
             Points of the K grid (``k-search``); onsets are refined by root
             finding between them.
         tol, max_iter, min_correlation :
             As for ``full-order`` (``iteration``).
         """
-        if algorithm not in ALGORITHMS:
-            raise ValueError(f"algorithm must be one of {', '.join(ALGORITHMS)}, "
-                             f"got {algorithm!r}")
-        if isinstance(modes, bool) or not isinstance(modes, (int, np.integer)):
-            raise ValueError(f"modes must be an integer, got {modes!r}")
-        if modes > problem.modes.n_modes:
-            raise ValueError(f"modes={modes} exceeds the {problem.modes.n_modes} natural "
-                             f"modes of the problem (raise n_modes when building it)")
-        U = prepare_speeds(problem, wind_speeds)
-        basis = ModalBasis(problem, modes)
-        idx = select_modes(problem, modes)
-        options = dict(modes=int(modes), algorithm=algorithm)
-        if algorithm == "k-search":
-            options["n_k"] = n_k
-            model = basis.reduced_model()
-            return ksearch_dataset(problem, self.name, model, basis.Phi,
-                                   [i + 1 for i in idx],
-                                   [problem.modes.labels[i] for i in idx],
-                                   problem.modes.frequencies[idx], U, options, n_k)
-        opts = IterationOptions(tol=float(tol), max_iter=int(max_iter),
+        choice("algorithm", algorithm, ALGORITHMS)
+        opts = IterationOptions(tol=number("tol", tol, 0, strict=True),
+                                max_iter=number("max_iter", max_iter, 0, strict=True,
+                                                integer=True),
                                 min_correlation=float(min_correlation))
-        options.update(tol=tol, max_iter=max_iter, min_correlation=min_correlation)
-        with progress_bar(len(U), f"{self.name} sweep", progress) as bar:
-            sw = sweep(basis, U, idx, opts, energy_function(problem, basis), progress=bar)
-        crit = critical_from_onsets(sw.onsets, idx, U)
-        return sweep_dataset(problem, self.name, sw, idx, crit, options)
+        basis = ModalBasis(problem, modes)
+        return _Context(basis, algorithm, number("n_k", n_k, 0, strict=True, integer=True), opts,
+                        energy_shares(problem.system, basis.Phi))
+
+    # -------------------------------------------------- algorithm dispatch
+    def _compute(self, ctx, job):
+        if ctx.algorithm == "iteration":
+            if job.critical_only:
+                raise ValueError("critical_only=True needs algorithm='k-search'")
+            return SweepSolver._compute(self, ctx, job)
+        return ReducedFrequencySolver._compute(self, ctx, job)
+
+    def _confirm(self, ctx, job, candidate):
+        if ctx.algorithm == "iteration":
+            return SweepSolver._confirm(self, ctx, job, candidate)
+        return ReducedFrequencySolver._confirm(self, ctx, job, candidate)
+
+    # -------------------------------------------------- k-search hook
+    def _reduced_model(self, ctx, job):
+        b = ctx.basis
+        return Reduced(b.reduced_model(), b.Phi, list(range(b.m)), ctx.n_k)
+
+    # -------------------------------------------------- iteration hooks
+    def _start(self, ctx, j):
+        lam, vec = ctx.basis.initial(j)
+        return TrackState(0.0, lam, vec)
+
+    def _advance(self, ctx, state, U):
+        if U == 0.0:
+            return iterate_frequency(ctx.basis, 0.0, state, ctx.opts)
+        return advance(ctx.basis, state, U, ctx.opts)
+
+    def _onset(self, ctx, a, b):
+        return locate_onset(ctx.basis, a, b, ctx.opts)
+
+    def _correlation(self, ctx, x, y):
+        return ctx.basis.correlation(x, y)
+
+    def _energy(self, ctx, V):
+        return ctx.energy(V)
+
+    def _counters(self, ctx):
+        return {"eigen_solves": ctx.basis.n_solves}

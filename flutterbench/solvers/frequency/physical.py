@@ -123,6 +123,10 @@ class PhysicalBasis:
         """Vector on the model's independent DOFs."""
         return x
 
+    def correlation(self, a, b) -> float:
+        """Eq. (15) with the mass matrix as the inner product (unit-free)."""
+        return correlation(a, b, self.M)
+
     # ------------------------------------------------------------ Newton path
     def _reusable(self, F, lam, U):
         if F is None:
@@ -159,7 +163,7 @@ class PhysicalBasis:
         if r.converged and r.omega > 0:
             x = r.x / np.linalg.norm(r.x)
             dlam = (r.lam - prev.lam) / (U - prev.U) if U != prev.U else prev.dlam
-            return TrackState(U, complex(r.lam), x, True, r.n_iter, correlation(prev.vec, x),
+            return TrackState(U, complex(r.lam), x, True, r.n_iter, self.correlation(prev.vec, x),
                               dlam=dlam, factor=r.factor)
         if r.reason == "omega->0" or heavy:
             return TrackState(U, complex(np.nan, np.nan), prev.vec, False, r.n_iter, np.nan,
@@ -185,7 +189,7 @@ class PhysicalBasis:
         if not (r.converged and a.U - 1e-6 * span <= r.U <= b.U + 1e-6 * span):
             return None
         x = r.x / np.linalg.norm(r.x)
-        corr = min(correlation(a.vec, x), correlation(b.vec, x))
+        corr = min(self.correlation(a.vec, x), self.correlation(b.vec, x))
         if corr < opts.min_correlation:
             return None
         return TrackState(float(r.U), complex(0.0, r.omega), x, True, r.n_iter, corr,

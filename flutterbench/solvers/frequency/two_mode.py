@@ -20,18 +20,35 @@ with the coupling integrals ``G_hh = int phi_h^2``, ``G_ha = int phi_h phi_a``,
 which ``det(Kg + i w Cg - w^2 (I + Q)) = 0``, is found by the K-search of
 :mod:`.ksearch` (the exact determinant solution of Theodorsen and Bleich).
 Selberg's and Van der Put's estimates are reported beside it.
+
+With any other derivative set (a measured table, a merged set) the same
+two-degree-of-freedom model is built from the set's H1*-H4*, A1*-A4* (full
+width, K = B w / U; :func:`derivative_model`)::
+
+    Q = 1/2 rho B^2 [[(H4 + i H1) G_hh,   B (H3 + i H2) G_ha],
+                     [B (A4 + i A1) G_ha, B^2 (A3 + i A2) G_aa]]
+
+which for Theodorsen's derivatives is the closed form above.  Lateral and
+drag derivatives do not enter a vertical-torsional model; a set that has
+them is solved without them and the result says so.
 """
 from __future__ import annotations
 
+import warnings
+from dataclasses import dataclass
+
 import numpy as np
 
-from ...aero.conventions import AERO_DOFS
+from ...aero.conventions import AERO_DOFS, DERIVATIVE_NAMES
+from ...aero.derivatives import TheodorsenDerivatives
 from ...aero.matrices import deck_tributary
 from ...aero.theodorsen import theodorsen_function
-from ..base import Solver, register
-from ..estimates import estimates, fundamental_pair
+from ..base import choice, number
+from ..estimates import estimates
+from ..reduced_frequency import Reduced, ReducedFrequencySolver
+from ..registry import register
+from ..selection import has_lateral_aerodynamics
 from .ksearch import ReducedModel
-from ..common import ksearch_dataset, prepare_speeds
 
 
 def deck_shapes(problem, j):
@@ -66,6 +83,32 @@ def theodorsen_model(problem, v, t, approximation="exact") -> ReducedModel:
             [(1 - 2j * C / k) * Ghh, -b * (1j / k + 2 * C / k**2 + 1j * C / k) * Gha],
             [1j * b * C / k * Gha, b**2 * (1 / 8 - 0.5j / k + C / k**2 + 0.5j * C / k) * Gaa]])
         return Q.real, Q.imag
+
+    d = problem.damping
+    return ReducedModel(Mg=np.eye(2), Kg=np.diag([wv**2, wt**2]), aero=aero, width=B,
+                        alpha=0.0 if d is None else d.alpha,
+                        beta=0.0 if d is None else d.beta,
+                        modified=d is not None and d.form == "modified")
+
+
+def derivative_model(problem, v, t) -> ReducedModel:
+    """The 2-DOF ReducedModel of modes v (vertical) and t (torsional) with the
+    problem's flutter-derivative set (H1-H4, A1-A4; see the module docstring)."""
+    rho = problem.air_density
+    B = problem.width
+    Ghh, Gha, Gaa = coupling_integrals(problem, v, t)
+    wv, wt = problem.modes.omega[[v, t]]
+    derivatives = problem.aero.derivatives
+    H = [DERIVATIVE_NAMES.index(f"H{i}") for i in range(1, 5)]
+    A = [DERIVATIVE_NAMES.index(f"A{i}") for i in range(1, 5)]
+    q = 0.5 * rho * B**2
+
+    def aero(K):
+        d = np.asarray(derivatives(float(K)))
+        (H1, H2, H3, H4), (A1, A2, A3, A4) = d[H], d[A]
+        Ks = q * np.array([[H4 * Ghh, B * H3 * Gha], [B * A4 * Gha, B**2 * A3 * Gaa]])
+        Cs = q * np.array([[H1 * Ghh, B * H2 * Gha], [B * A1 * Gha, B**2 * A2 * Gaa]])
+        return Ks, Cs
 
     d = problem.damping
     return ReducedModel(Mg=np.eye(2), Kg=np.diag([wv**2, wt**2]), aero=aero, width=B,
@@ -124,55 +167,102 @@ def uniform_beam_closed_form(span, width, EI, GJ, mass, mass_moment, air_density
     return {"wind_speed": Uc, "frequency": wc / (2 * np.pi), "omega_h": wh, "omega_a": wa}
 
 
+APPROXIMATIONS = ("exact", "jones")
+
+
+def check_pair(modes, v, t):
+    """ValueError unless natural mode v is vertical and t torsional (by the
+    dominant share of the deck's kinetic energy, as their labels)."""
+    kinds = [lab.split("-")[-1] for lab in modes.labels]
+    bad = []
+    if kinds[v] != "V":
+        bad.append(f"mode {v + 1} ({modes.labels[v]}) is not a vertical deck mode")
+    if kinds[t] != "T":
+        bad.append(f"mode {t + 1} ({modes.labels[t]}) is not a torsional deck mode")
+    if bad:
+        hint = ""
+        if kinds[v] == "T" and kinds[t] == "V":
+            hint = f"; the pair is (vertical, torsional): modes=({t + 1}, {v + 1})"
+        raise ValueError(f"two-mode: {' and '.join(bad)}{hint}")
+
+
+@dataclass
+class _Context:
+    problem: object
+    pair: tuple
+    approximation: str | None
+    n_k: int
+    aerodynamics: str = ""
+
+
 @register
-class TwoModeSolver(Solver):
-    """Exact two-degree-of-freedom Theodorsen flutter determinant."""
+class TwoModeSolver(ReducedFrequencySolver):
+    """Exact two-degree-of-freedom flutter determinant (Theodorsen's closed
+    form, or the problem's derivative table on the same two modes)."""
 
     name = "two-mode"
-    description = ("classical Theodorsen 2-DOF determinant on the fundamental vertical "
-                   "and torsional modes; Selberg and Van der Put estimates")
+    description = ("two-degree-of-freedom flutter determinant on the fundamental vertical "
+                   "and torsional modes (Theodorsen closed form, or the derivative table); "
+                   "Selberg and Van der Put estimates")
     basis = "modal"
+    default_modes = "pair"
     max_modes = 2
 
-    def solve(self, problem, *, wind_speeds=None, modes=None, approximation="exact", n_k=300):
-        """Two-mode flutter solution.
+    def _setup(self, problem, modes, *, approximation=None, n_k=300):
+        """Options.
+
+        ``modes`` is the pair (vertical, torsional) of 1-based natural modes
+        (default: the first torsional deck mode and the first vertical deck
+        mode of the same symmetry); each is checked by its energy shares.
 
         Parameters
         ----------
-        problem : FlutterProblem
-        wind_speeds : array_like, shape (n,), m s-1, optional
-        modes : (int, int), optional
-            1-based (vertical, torsional) natural modes; default: the first
-            torsional mode and the first vertical mode of the same symmetry.
-        approximation : {'exact', 'jones'}
-            Theodorsen's function, exact or R.T. Jones's approximation.
+        approximation : {None, 'exact', 'jones'}
+            Theodorsen's function, exact or R.T. Jones's approximation, for
+            the closed form (None: that of the problem's Theodorsen set).
+            Only for Theodorsen's derivatives.
         n_k : int
             Points of the reduced-frequency grid.
         """
-        if modes is None:
-            pair = fundamental_pair(problem.modes)
-            if pair is None:
-                raise ValueError("the model has no vertical and torsional modes among its "
-                                 f"natural modes ({', '.join(problem.modes.labels)}); "
-                                 "name them with modes=(v, t)")
+        v, t = modes
+        check_pair(problem.modes, v, t)
+        d = problem.aero.derivatives
+        if approximation is not None:
+            choice("approximation", approximation, APPROXIMATIONS)
+            if not isinstance(d, TheodorsenDerivatives):
+                raise ValueError(f"approximation={approximation!r} applies to Theodorsen's "
+                                 f"closed form; this problem's derivatives are {d.name!r}")
+        return _Context(problem, (v, t), approximation,
+                        number("n_k", n_k, 0, strict=True, integer=True))
+
+    def _reduced_model(self, ctx, job):
+        problem = ctx.problem
+        v, t = ctx.pair
+        d = problem.aero.derivatives
+        if isinstance(d, TheodorsenDerivatives):
+            approx = ctx.approximation or d.approximation
+            model = theodorsen_model(problem, v, t, approx)
+            ctx.aerodynamics = f"Theodorsen closed form ({approx} C(k))"
         else:
-            if len(modes) != 2:
-                raise ValueError(f"modes must be a pair (vertical, torsional), got {modes!r}")
-            pair = tuple(int(m) - 1 for m in modes)
-            if min(pair) < 0 or max(pair) >= problem.modes.n_modes or pair[0] == pair[1]:
-                raise ValueError(f"modes must be two distinct numbers in 1..{problem.modes.n_modes}")
-        v, t = pair
-        U = prepare_speeds(problem, wind_speeds)
-        model = theodorsen_model(problem, v, t, approximation)
-        Phi = problem.modes.shapes[:, [v, t]]
+            model = derivative_model(problem, v, t)
+            ctx.aerodynamics = f"derivative set {d.name!r}: H1-H4, A1-A4"
+            if has_lateral_aerodynamics(d):
+                ctx.aerodynamics += " (its lateral and drag derivatives are not used)"
+                warnings.warn(f"two-mode: the derivative set {d.name!r} has lateral or drag "
+                              f"derivatives, which a vertical-torsional model does not use; "
+                              f"multimode uses them", RuntimeWarning, stacklevel=5)
+        return Reduced(model, problem.modes.shapes[:, [v, t]], [0, 1], ctx.n_k)
+
+    def _confirm(self, ctx, job, candidate):
+        return None            # a two-mode answer is that of its two modes: report only
+
+    def _compute(self, ctx, job):
+        out = ReducedFrequencySolver._compute(self, ctx, job)
+        v, t = ctx.pair
+        problem = ctx.problem
         Ghh, Gha, Gaa = coupling_integrals(problem, v, t)
-        options = {"modes": f"{v + 1},{t + 1}", "approximation": approximation, "n_k": n_k,
-                   "coupling_ratio": Gha / np.sqrt(Ghh * Gaa)}
-        ds = ksearch_dataset(problem, self.name, model, Phi, [v + 1, t + 1],
-                             [problem.modes.labels[v], problem.modes.labels[t]],
-                             problem.modes.frequencies[[v, t]], U, options, n_k)
         est = estimates(problem)
-        ds.attrs.update({"estimate_selberg": est["selberg"],
-                         "estimate_van_der_put": est["van_der_put"],
-                         "estimate_van_der_put_as_printed": est["van_der_put_as_printed"]})
-        return ds
+        out.attrs.update({"two_mode_aerodynamics": ctx.aerodynamics,
+                          "coupling_ratio": Gha / np.sqrt(Ghh * Gaa),
+                          "estimate_van_der_put_as_printed": est["van_der_put_as_printed"]})
+        return out

@@ -17,6 +17,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ...aero.conventions import AERO_DOFS
+from ..base import choice, number
 from ..frequency.physical import PhysicalBasis
 from .growth import METHODS, GrowthFit, fit_envelope, fit_pencil
 from .integrators import AverageAcceleration, continuous_eigenvalue
@@ -52,20 +53,13 @@ class Settings:
     max_iter: int = 50
 
     def __post_init__(self):
-        if self.frequency not in FREQUENCY_SOURCES:
-            raise ValueError(f"frequency must be one of {', '.join(FREQUENCY_SOURCES)}, "
-                             f"got {self.frequency!r}")
-        if self.initial not in INITIAL_CONDITIONS:
-            raise ValueError(f"initial must be one of {', '.join(INITIAL_CONDITIONS)}, "
-                             f"got {self.initial!r}")
-        if self.measure not in METHODS:
-            raise ValueError(f"measure must be one of {', '.join(METHODS)}, "
-                             f"got {self.measure!r}")
-        _number("steps_per_period", self.steps_per_period, MIN_STEPS_PER_PERIOD,
-                "fewer steps cannot resolve the oscillation")
-        _number("periods", self.periods, MIN_PERIODS, "a shorter record cannot show "
-                "a trend")
-        _number("skip_periods", self.skip_periods, 0.0)
+        choice("frequency", self.frequency, FREQUENCY_SOURCES)
+        choice("initial", self.initial, INITIAL_CONDITIONS)
+        choice("measure", self.measure, METHODS)
+        number("steps_per_period", self.steps_per_period, MIN_STEPS_PER_PERIOD,
+               why="fewer steps cannot resolve the oscillation")
+        number("periods", self.periods, MIN_PERIODS, why="a shorter record cannot show a trend")
+        number("skip_periods", self.skip_periods, 0.0)
         if self.periods - self.skip_periods < 2:
             raise ValueError(f"periods ({self.periods}) must exceed skip_periods "
                              f"({self.skip_periods}) by at least 2, so that two periods "
@@ -74,22 +68,13 @@ class Settings:
             v = getattr(self, name)
             if v is not None and not (np.isfinite(v) and v > 0):
                 raise ValueError(f"{name} must be a positive number of seconds, got {v!r}")
-        _number("amplitude", self.amplitude, 0.0, strict=True)
-        _number("max_growth", self.max_growth, 1.0, strict=True)
-        _number("frequency_tol", self.frequency_tol, 0.0, strict=True)
+        number("amplitude", self.amplitude, 0.0, strict=True)
+        number("max_growth", self.max_growth, 1.0, strict=True)
+        number("frequency_tol", self.frequency_tol, 0.0, strict=True)
         for name, lo in (("max_steps", 10), ("max_samples", 10), ("max_iter", 1)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
                 raise ValueError(f"{name} must be an integer >= {lo}, got {v!r}")
-
-
-def _number(name, value, low, why="", strict=False):
-    ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(
-        value, bool) and np.isfinite(value) and (value > low if strict else value >= low)
-    if not ok:
-        rel = ">" if strict else ">="
-        raise ValueError(f"{name} must be a number {rel} {low:g}, got {value!r}"
-                         + (f" ({why})" if why else ""))
 
 
 @dataclass(frozen=True)
@@ -130,10 +115,24 @@ class Point:
     state: TrackState | None
     converged: bool
     n_iter: int
+    j: int = -1             # 0-based natural mode checked
 
     @property
     def eigenvalue(self) -> complex:
         return self.run.eigenvalue if self.run is not None else complex(np.nan, np.nan)
+
+    # the state protocol of the sweep template (:class:`~..state.State`)
+    lam = eigenvalue
+    vec = None
+    overdamped = False
+
+    @property
+    def correlation(self) -> float:
+        return self.state.correlation if self.state is not None else float("nan")
+
+    @property
+    def damping_ratio(self) -> float:
+        return self.run.damping_ratio if self.run is not None else float("nan")
 
 
 def midspan_node(structure) -> int:
@@ -245,7 +244,7 @@ class ModeCheck:
     # -- a point of the sweep ------------------------------------------------------
     def start(self) -> Point:
         lam0, v0 = self.basis.initial(self.j)
-        return Point(0.0, self.omega0, None, TrackState(0.0, lam0, v0), True, 0)
+        return Point(0.0, self.omega0, None, TrackState(0.0, lam0, v0), True, 0, j=self.j)
 
     def point(self, U, prev: Point) -> Point:
         """The checked mode at U, continued from ``prev`` (a lower speed)."""
@@ -254,32 +253,26 @@ class ModeCheck:
                   else advance(self.basis, prev.state, U, self.opts))
             w = st.lam.imag
             if not w > 0:
-                return Point(U, np.nan, None, st, False, st.n_iter)
+                return Point(U, np.nan, None, st, False, st.n_iter, j=self.j)
             run = self.integrate(U, w)
             ok = run is not None and run.ok
-            return Point(U, w, run, st, st.converged and ok, st.n_iter)
+            return Point(U, w, run, st, st.converged and ok, st.n_iter, j=self.j)
         w0 = prev.omega if np.isfinite(prev.omega) and prev.omega > 0 else self.omega0
         run = None
         for it in range(1, self.s.max_iter + 1):
             run = self.integrate(U, w0)
             if run is None:
-                return Point(U, w0, None, None, False, it)
+                return Point(U, w0, None, None, False, it, j=self.j)
             w1 = run.eigenvalue.imag
             if not (run.ok and w1 > 0):
-                return Point(U, w0, run, None, False, it)
+                return Point(U, w0, run, None, False, it, j=self.j)
             if U == 0.0 or abs(w1 - w0) <= self.s.frequency_tol * w1:
-                return Point(U, w0, run, None, True, it)
+                return Point(U, w0, run, None, True, it, j=self.j)
             w0 = w1
-        return Point(U, w0, run, None, False, self.s.max_iter)
+        return Point(U, w0, run, None, False, self.s.max_iter, j=self.j)
 
 
-def crossed(a: Point, b: Point, tol: float) -> bool:
-    """Measured: decaying (or neutral within tol) at a, growing at b."""
-    ok = a.converged and b.converged and a.run is not None and b.run is not None
-    return ok and a.run.damping_ratio >= -tol and b.run.damping_ratio < -tol
-
-
-def locate_onset(check: ModeCheck, a: Point, b: Point, speed_tol: float) -> Point:
+def locate_growth_onset(check: ModeCheck, a: Point, b: Point, speed_tol: float) -> Point:
     """Root of the measured growth rate between a (decaying) and b (growing)."""
     cache = {a.U: a, b.U: b}
 

@@ -48,29 +48,47 @@ response, root finding on a different function), and with
 frequency-dependent aerodynamics in time (no rational-function
 approximation), any more than the paper's does.
 
-:mod:`.mode_check` holds the checks of one mode, :mod:`.time_result` the
-result Dataset.
+:mod:`.mode_check` holds the checks of one mode, :mod:`.history` the
+result's own variables; the sweep, the onset search and the result are the
+:class:`~..sweep.SweepSolver` template's.
 """
 from __future__ import annotations
 
-import warnings
+from dataclasses import dataclass
 
-from ..base import Solver, register
+from ..base import number
 from ..frequency.physical import PhysicalBasis
-from ..common import prepare_speeds, select_modes
-from .mode_check import (FREQUENCY_SOURCES, INITIAL_CONDITIONS, MIN_PERIODS,
-                         MIN_STEPS_PER_PERIOD, ModeCheck, Settings, _number, crossed,
-                         locate_onset, midspan_node)
-from ..progress import progress_bar
-from .history import Table, critical, dataset
 from ..frequency.tracking import IterationOptions
+from ..registry import register
+from ..sweep import SweepSolver
+from .history import histories, history_variables, measurement_variables
+from .mode_check import (FREQUENCY_SOURCES, INITIAL_CONDITIONS, MIN_PERIODS,
+                         MIN_STEPS_PER_PERIOD, ModeCheck, Settings, locate_growth_onset,
+                         midspan_node)
 
 __all__ = ["FREQUENCY_SOURCES", "INITIAL_CONDITIONS", "MIN_PERIODS", "MIN_STEPS_PER_PERIOD",
            "TimeDomainSolver", "midspan_node"]
 
 
+@dataclass
+class _Context:
+    problem: object
+    basis: PhysicalBasis
+    settings: Settings
+    opts: IterationOptions
+    checks: dict
+    speed_tol: float
+    growth_tol: float
+    stop_at_flutter: bool
+
+    def check(self, j) -> ModeCheck:
+        if j not in self.checks:
+            self.checks[j] = ModeCheck(self.problem, self.basis, j, self.settings, self.opts)
+        return self.checks[j]
+
+
 @register
-class TimeDomainSolver(Solver):
+class TimeDomainSolver(SweepSolver):
     """Free response of the full-order model integrated in time; the
     critical speed is where the measured growth rate of a mode changes sign
     (the paper's Figs. 9-11)."""
@@ -80,25 +98,21 @@ class TimeDomainSolver(Solver):
                    "response frequency; growth measured on the response, onset by root "
                    "finding")
     basis = "physical"
-    max_modes = None
+    default_modes = "tracked"
 
-    def solve(self, problem, *, wind_speeds=None, modes=None, frequency="eigen",
-              steps_per_period=40, periods=12, time_step=None, duration=None,
-              skip_periods=2.0, initial="mode", amplitude=0.1, measure="pencil",
-              speed_tol=1e-3, growth_tol=1e-6, max_growth=1e3, max_steps=200_000,
-              max_samples=2000, frequency_tol=1e-6, tol=1e-8, max_iter=50,
-              min_correlation=0.9, n_eig=3, stop_at_flutter=False, progress=False):
+    def _setup(self, problem, modes, *, frequency="eigen", steps_per_period=40, periods=12,
+               time_step=None, duration=None, skip_periods=2.0, initial="mode", amplitude=0.1,
+               measure="pencil", speed_tol=1e-3, growth_tol=1e-6, max_growth=1e3,
+               max_steps=200_000, max_samples=2000, frequency_tol=1e-6, tol=1e-8, max_iter=50,
+               min_correlation=0.9, n_eig=3, stop_at_flutter=False):
         """Time-domain flutter check.
+
+        Options of :meth:`run` (besides the common ones: ``wind_speeds``,
+        whose speeds bracket the onset, and ``modes``, the natural modes
+        checked; default: the deck modes full-order tracks).
 
         Parameters
         ----------
-        problem : FlutterProblem
-        wind_speeds : array_like, shape (n,), m s-1, optional
-            Increasing sweep; the onset is bracketed by two of its speeds
-            (default: see :func:`default_wind_speeds`).
-        modes : int or sequence of int, optional
-            The first ``modes`` natural modes, or the 1-based modes listed,
-            are checked (default: all of the problem's natural modes).
         frequency : {'eigen', 'response'}
             Where the response frequency of the aerodynamics comes from: the
             full-order frequency iteration (the paper) or an iteration on the
@@ -148,8 +162,6 @@ class TimeDomainSolver(Solver):
             (``max_iter`` also bounds the ``'response'`` iteration).
         stop_at_flutter : bool
             End the sweep at the first speed past an onset.
-        progress : bool
-            Show a progress bar.
 
         Returns
         -------
@@ -169,53 +181,52 @@ class TimeDomainSolver(Solver):
                             measure=measure, max_growth=max_growth, max_steps=max_steps,
                             max_samples=max_samples, frequency_tol=frequency_tol,
                             max_iter=max_iter)
-        _number("speed_tol", speed_tol, 0.0, strict=True)
-        _number("growth_tol", growth_tol, 0.0)
-        U = prepare_speeds(problem, wind_speeds)
-        idx = select_modes(problem, modes)
-        opts = IterationOptions(tol=float(tol), max_iter=int(max_iter), n_eig=int(n_eig),
+        opts = IterationOptions(tol=number("tol", tol, 0, strict=True),
+                                max_iter=int(max_iter),
+                                n_eig=number("n_eig", n_eig, 0, strict=True, integer=True),
                                 min_correlation=float(min_correlation))
-        basis = PhysicalBasis(problem)
-        checks = [ModeCheck(problem, basis, j, settings, opts) for j in idx]
-        n, m = len(U), len(idx)
-        table = Table(n, m)
-        prev = [c.start() for c in checks]
-        brackets = {}
-        last = n
-        with progress_bar(n, f"{self.name} sweep", progress) as bar:
-            for i, u in enumerate(U):
-                for c, chk in enumerate(checks):
-                    p = chk.point(float(u), prev[c])
-                    table.put(i, c, p)
-                    if c not in brackets and i > 0 and crossed(prev[c], p, growth_tol):
-                        brackets[c] = (prev[c], p)
-                    prev[c] = p
-                if bar is not None:
-                    bar(1)
-                if stop_at_flutter and brackets:
-                    last = i + 1
-                    break
-        table.trim(last)
-        U = U[:last]
-        if not table.converged.all():
-            bad = int((~table.converged).sum())
-            unres = sum(c.n_unresolved for c in checks)
-            why = (f" ({unres} with a response frequency the runs cannot resolve, e.g. an "
-                   f"overdamped branch)" if unres else "")
-            warnings.warn(f"time-domain check failed or did not converge at {bad} (speed, "
-                          f"mode) points{why}; they are flagged in the result's 'converged' "
-                          f"variable", RuntimeWarning, stacklevel=3)
-        onsets = {c: locate_onset(checks[c], a, b, speed_tol) for c, (a, b) in
-                  brackets.items()}
-        crit, histories = critical(onsets, brackets, checks, idx, U, prev)
-        options = dict(frequency=frequency, steps_per_period=steps_per_period,
-                       periods=periods, time_step=time_step, duration=duration,
-                       skip_periods=skip_periods, initial=initial, amplitude=amplitude,
-                       measure=measure, speed_tol=speed_tol, growth_tol=growth_tol,
-                       max_growth=max_growth, max_steps=max_steps, max_samples=max_samples,
-                       frequency_tol=frequency_tol, tol=tol, max_iter=max_iter,
-                       min_correlation=min_correlation, n_eig=n_eig,
-                       stop_at_flutter=stop_at_flutter, eigen_solves=basis.n_solves)
-        return dataset(problem, self.name, U, idx, table, crit, onsets, histories, checks,
-                       options)
+        if not isinstance(stop_at_flutter, bool):
+            raise ValueError(f"stop_at_flutter must be True or False, got {stop_at_flutter!r}")
+        ctx = _Context(problem, PhysicalBasis(problem), settings, opts, {},
+                       number("speed_tol", speed_tol, 0.0, strict=True),
+                       number("growth_tol", growth_tol, 0.0), stop_at_flutter)
+        for j in modes:           # checks every run setting against every mode up front
+            ctx.check(j)
+        return ctx
 
+    def _start(self, ctx, j):
+        return ctx.check(j).start()
+
+    def _advance(self, ctx, point, U):
+        return ctx.check(point.j).point(U, point)
+
+    def _onset(self, ctx, a, b):
+        return locate_growth_onset(ctx.check(a.j), a, b, ctx.speed_tol)
+
+    def _tolerance(self, ctx):
+        return ctx.growth_tol
+
+    def _stop_at_flutter(self, ctx):
+        return ctx.stop_at_flutter
+
+    def _variables(self, ctx, job, table, out):
+        out.variables.update(measurement_variables(table))
+        runs = histories(table, ctx.checks, table.states[-1] if table.states else [None])
+        if runs:
+            out.coords, data = history_variables(runs)
+            out.variables.update(data)
+            out.attrs["history_mode"] = int(runs[0][2].j + 1)
+        checks = [ctx.check(j) for j in table.columns]
+        out.attrs.update({
+            "midspan_node": checks[0].node,
+            "time_steps": ",".join(f"{c.dt:.6g}" for c in checks),
+            "run_steps": ",".join(str(c.n_steps) for c in checks),
+            "unresolved_runs": sum(c.n_unresolved for c in checks),
+            "note": "eigenvalue: growth rate and frequency measured on the integrated "
+                    "response (continuous-time values)"})
+        for c, s in table.onsets.items():
+            out.attrs[f"onset_mode_{table.columns[c] + 1}"] = float(s.U)
+        out.method = "time-domain sweep, onset by root finding on the measured growth rate"
+
+    def _counters(self, ctx):
+        return {"eigen_solves": ctx.basis.n_solves}

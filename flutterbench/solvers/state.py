@@ -1,0 +1,38 @@
+"""The state of a tracked mode at one wind speed, and the onset test."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class State:
+    """A mode at one wind speed.
+
+    ``lam`` is the complex eigenvalue sigma + i w (s-1); ``vec`` its shape
+    (any basis) or None; ``correlation`` Eq. (15) with the previous state.
+    """
+
+    U: float
+    lam: complex
+    vec: np.ndarray | None = None
+    converged: bool = True
+    n_iter: int = 0
+    correlation: float = float("nan")
+    overdamped: bool = False
+
+    @property
+    def damping_ratio(self) -> float:
+        a = abs(self.lam)
+        return -self.lam.real / a if a > 0 else 0.0
+
+
+def crossed(a, b, tol: float = 1e-9) -> bool:
+    """True if an oscillating mode goes from stable (or neutral) at a to
+    unstable at b.  Points that failed, or whose eigenvalue became real (an
+    overdamped branch, where the frequency-dependent aerodynamics are
+    undefined), never count as onsets."""
+    ok = (a.converged and b.converged and not a.overdamped and not b.overdamped
+          and a.lam.imag > 0 and b.lam.imag > 0)
+    return bool(ok and a.damping_ratio >= -tol and b.damping_ratio < -tol)
