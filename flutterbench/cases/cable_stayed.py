@@ -31,13 +31,14 @@ the natural calibration parameters).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from ..structure import Beam, RigidLink, Section, Structure, Truss
+from ..structure import Beam, Structure, Truss
 from ..structure.prestress import GRAVITY, DeadLoadState, ernst_modulus, zero_displacement_state
+from ._generator import Builder, GeneratorProperties, beam_section, levels
 
 
 @dataclass(frozen=True)
@@ -161,7 +162,7 @@ class CableStayedLayout:
 
 
 @dataclass(frozen=True)
-class CableStayedProperties:
+class CableStayedProperties(GeneratorProperties):
     """Section and material values of a cable-stayed bridge (SI units).
 
     Deck: ``deck_mass`` (kg/m, structure plus superimposed dead load),
@@ -201,20 +202,7 @@ class CableStayedProperties:
     gravity: float = GRAVITY
 
     def __post_init__(self):
-        for f in fields(self):
-            v = getattr(self, f.name)
-            may_be_zero = f.name in ("bearing_longitudinal", "poisson")
-            if not (np.isfinite(v) and (v >= 0 if may_be_zero else v > 0)):
-                need = "non-negative" if may_be_zero else "positive"
-                raise ValueError(f"{f.name} must be {need} and finite, got {v!r}")
-
-    def updated(self, **values) -> "CableStayedProperties":
-        """A copy with some values replaced (unknown names raise ValueError)."""
-        names = {f.name for f in fields(self)}
-        bad = sorted(set(values) - names)
-        if bad:
-            raise ValueError(f"unknown properties {bad}; valid: {', '.join(sorted(names))}")
-        return replace(self, **{k: float(v) for k, v in values.items()})
+        self._check_values(may_be_zero=("bearing_longitudinal", "poisson"))
 
 
 @dataclass(frozen=True, eq=False)
@@ -250,27 +238,6 @@ class CableStayedModel:
         return self.dead_load.axial_forces[self.cable_elements]
 
 
-class _Builder:
-    def __init__(self):
-        self.nodes = []
-        self.elements = []
-        self.links = []
-
-    def node(self, x, y, z):
-        self.nodes.append((float(x), float(y), float(z)))
-        return len(self.nodes) - 1
-
-    def arm(self, master, x, y, z):
-        s = self.node(x, y, z)
-        self.links.append(RigidLink(master, s))
-        return s
-
-
-def _levels(a, b, max_len):
-    n = max(1, int(np.ceil((b - a) / max_len - 1e-9)))
-    return np.linspace(a, b, n + 1)
-
-
 def _stations(layout):
     """Deck anchorage x per tower and side: list of (tower, side, k, x)."""
     out = []
@@ -288,116 +255,157 @@ def _stations(layout):
     return out
 
 
-def _build(layout, props, areas, tensions):
-    """Unstressed structure for given cable areas (m^2) and tensions (N)."""
-    E_d, E_t = props.deck_E, props.tower_E
-    G = lambda E: E / (2 * (1 + props.poisson))  # noqa: E731
-    deck_sec = Section(EA=E_d * props.deck_area, EI_y=E_d * props.deck_I_vertical,
-                       EI_z=E_d * props.deck_I_lateral, GJ=G(E_d) * props.deck_J,
-                       mass=props.deck_mass,
-                       mass_moment=props.deck_mass * props.deck_gyration ** 2)
-    tower_sec = Section(EA=E_t * props.tower_area, EI_y=E_t * props.tower_I_long,
-                        EI_z=E_t * props.tower_I_lat, GJ=G(E_t) * props.tower_J,
-                        mass=props.tower_density * props.tower_area)
-    stations = _stations(layout)
-    piers = layout.piers
-    b = _Builder()
-    # deck spine
-    xs = np.concatenate([piers, [s[3] for s in stations]])
+def _sections(props):
+    """Deck and tower beam sections."""
+    deck = beam_section(props.deck_E, props.poisson, props.deck_area, props.deck_I_vertical,
+                        props.deck_I_lateral, props.deck_J, mass=props.deck_mass,
+                        mass_moment=props.deck_mass * props.deck_gyration ** 2)
+    tower = beam_section(props.tower_E, props.poisson, props.tower_area, props.tower_I_long,
+                         props.tower_I_lat, props.tower_J,
+                         mass=props.tower_density * props.tower_area)
+    return deck, tower
+
+
+def _deck(b, layout, stations, section):
+    """Deck spine: a node at every pier and anchorage station, elements of at
+    most ``max_element``.  Returns the deck nodes and ``{round(x, 6): node}``."""
+    xs = np.concatenate([layout.piers, [s[3] for s in stations]])
     xs = np.unique(np.round(xs, 9))
     fine = [xs[0]]
     for a, c in zip(xs[:-1], xs[1:]):
-        fine.extend(_levels(a, c, layout.max_element)[1:])
+        fine.extend(levels(a, c, layout.max_element)[1:])
     deck_x = np.array(fine)
     deck = [b.node(x, 0.0, 0.0) for x in deck_x]
-    node_at = {round(float(x), 6): n for x, n in zip(deck_x, deck)}
     for n0, n1 in zip(deck[:-1], deck[1:]):
-        b.elements.append(Beam(n0, n1, deck_sec, (0.0, 0.0, 1.0), "deck"))
-    # towers
-    cables = []
+        b.add(Beam(n0, n1, section, (0.0, 0.0, 1.0), "deck"))
+    return deck, {round(float(x), 6): n for x, n in zip(deck_x, deck)}
+
+
+def _tower(b, layout, t, tw, xt, section):
+    """Tower ``t`` at ``x = xt``: a column from the pylon base to the top with
+    a node at the cross-beam and at every cable anchorage.  Returns the tower
+    nodes (base first), ``{round(z, 6): node}`` and the highest anchorage z."""
     zb = layout.bearing_drop
-    supports = {deck[0]: ("uy", "uz", "rx"), deck[-1]: ("uy", "uz", "rx")}
-    bearing_groups = []
-    for t, (tw, xt) in enumerate(zip(layout.towers, piers[1:-1])):
-        z_base = -layout.deck_level
-        z_top = tw.height - layout.deck_level
-        n_max = max(tw.left.count, tw.right.count)
-        z_anchor_hi = z_top - tw.anchor_top
-        z_anchor_lo = z_anchor_hi - (n_max - 1) * tw.anchor_spacing
-        if not z_anchor_lo > 0:
-            raise ValueError(f"tower {t}: cable anchorages reach below the deck")
-        anchors = z_anchor_hi - tw.anchor_spacing * np.arange(n_max)[::-1]
-        z = np.concatenate([_levels(z_base, -zb, layout.max_element),
-                            _levels(-zb, anchors[0], layout.max_element)[1:],
-                            anchors[1:], [z_top] if tw.anchor_top > 0 else []])
-        tn = [b.node(xt, 0.0, zz) for zz in z]
-        supports[tn[0]] = ("ux", "uy", "uz", "rx", "ry", "rz")
-        for n0, n1 in zip(tn[:-1], tn[1:]):
-            b.elements.append(Beam(n0, n1, tower_sec, (1.0, 0.0, 0.0), "tower"))
-        z_node = {round(float(zz), 6): n for zz, n in zip(z, tn)}
-        # bearings between the deck (spine node at the tower) and the cross-beam
-        dn = node_at[round(float(xt), 6)]
-        cb = z_node[round(-zb, 6)]
-        zt = -zb + layout.bearing_length
-        jack = []
-        for sy in (-1.0, 1.0):
-            if props.bearing_vertical > 0:
-                lo = b.arm(cb, xt, sy * layout.bearing_y, -zb)
-                hi = b.arm(dn, xt, sy * layout.bearing_y, zt)
-                jack.append(len(b.elements))
-                b.elements.append(Truss(lo, hi, props.bearing_vertical * layout.bearing_length,
-                                        group="bearing"))
-            if props.bearing_lateral > 0:
-                yd = layout.deck_width / 2
-                dk = b.arm(dn, xt, sy * yd, zt)
-                tw_ = b.arm(cb, xt, sy * (yd + layout.bearing_length), zt)
-                b.elements.append(Truss(dk, tw_, props.bearing_lateral * layout.bearing_length,
-                                        group="bearing"))
-            if props.bearing_longitudinal > 0:
-                yd = sy * (layout.bearing_y - layout.bearing_length)
-                dk = b.arm(dn, xt, yd, zt)
-                tw_ = b.arm(cb, xt + layout.bearing_length, yd, zt)
-                b.elements.append(Truss(dk, tw_, props.bearing_longitudinal
-                                        * layout.bearing_length, group="bearing"))
-        if jack:
-            # bearing seats are set (jacked) so that the deck does not settle at
-            # the tower: otherwise the tower's shortening would load the deck
-            bearing_groups.append((jack, (dn, "uz")))
-        # cables of this tower
-        for side, fan in ((-1, tw.left), (1, tw.right)):
-            for k in range(fan.count):
-                x = xt + side * (fan.first + k * fan.spacing)
-                za = z_anchor_hi - (fan.count - 1 - k) * tw.anchor_spacing
-                top = z_node[round(float(za), 6)]
-                is_anchor = k >= fan.count - fan.anchor
-                cables.append((node_at[round(float(x), 6)], x, top,
-                               (t, side) if is_anchor else None, tn[-1]))
-    # cable elements (two planes per station); station order = order of `cables`
+    z_base = -layout.deck_level
+    z_top = tw.height - layout.deck_level
+    n_max = max(tw.left.count, tw.right.count)
+    z_anchor_hi = z_top - tw.anchor_top
+    z_anchor_lo = z_anchor_hi - (n_max - 1) * tw.anchor_spacing
+    if not z_anchor_lo > 0:
+        raise ValueError(f"tower {t}: cable anchorages reach below the deck")
+    anchors = z_anchor_hi - tw.anchor_spacing * np.arange(n_max)[::-1]
+    z = np.concatenate([levels(z_base, -zb, layout.max_element),
+                        levels(-zb, anchors[0], layout.max_element)[1:],
+                        anchors[1:], [z_top] if tw.anchor_top > 0 else []])
+    tn = [b.node(xt, 0.0, zz) for zz in z]
+    for n0, n1 in zip(tn[:-1], tn[1:]):
+        b.add(Beam(n0, n1, section, (1.0, 0.0, 0.0), "tower"))
+    return tn, {round(float(zz), 6): n for zz, n in zip(z, tn)}, z_anchor_hi
+
+
+def _bearings(b, layout, props, xt, dn, cb):
+    """Bearing struts between the deck (spine node ``dn`` at the tower) and
+    the cross-beam (tower node ``cb``), on rigid arms of both.  Returns the
+    element indices of the vertical bearings."""
+    zb = layout.bearing_drop
+    zt = -zb + layout.bearing_length
+    jack = []
+    for sy in (-1.0, 1.0):
+        if props.bearing_vertical > 0:
+            lo = b.arm(cb, xt, sy * layout.bearing_y, -zb)
+            hi = b.arm(dn, xt, sy * layout.bearing_y, zt)
+            jack.append(b.add(Truss(lo, hi, props.bearing_vertical * layout.bearing_length,
+                                    group="bearing")))
+        if props.bearing_lateral > 0:
+            yd = layout.deck_width / 2
+            dk = b.arm(dn, xt, sy * yd, zt)
+            tw_ = b.arm(cb, xt, sy * (yd + layout.bearing_length), zt)
+            b.add(Truss(dk, tw_, props.bearing_lateral * layout.bearing_length,
+                        group="bearing"))
+        if props.bearing_longitudinal > 0:
+            yd = sy * (layout.bearing_y - layout.bearing_length)
+            dk = b.arm(dn, xt, yd, zt)
+            tw_ = b.arm(cb, xt + layout.bearing_length, yd, zt)
+            b.add(Truss(dk, tw_, props.bearing_longitudinal * layout.bearing_length,
+                        group="bearing"))
+    return jack
+
+
+def _tower_cables(t, tw, xt, z_anchor_hi, z_node, node_at, top):
+    """The cables of tower ``t`` (both fans, one plane): a list of ``(deck
+    node, x, tower anchorage node, anchor-group key or None, tower top node)``."""
+    out = []
+    for side, fan in ((-1, tw.left), (1, tw.right)):
+        for k in range(fan.count):
+            x = xt + side * (fan.first + k * fan.spacing)
+            za = z_anchor_hi - (fan.count - 1 - k) * tw.anchor_spacing
+            is_anchor = k >= fan.count - fan.anchor
+            out.append((node_at[round(float(x), 6)], x, z_node[round(float(za), 6)],
+                        (t, side) if is_anchor else None, top))
+    return out
+
+
+def _cable_elements(b, layout, props, cables, areas, tensions):
+    """Two trusses per cable station (the two planes, on rigid arms of the
+    deck) with Ernst's modulus at tension ``tensions`` (N) and area ``areas``
+    (m^2), in the order of ``cables``.
+
+    Returns the zero-displacement groups and their control DOFs (one per
+    station that holds the deck, then one per anchor group) and the cable
+    element indices.
+    """
     gamma = props.cable_density * props.gravity
     groups, control, cable_idx = [], [], []
     k = 0
     anchor_groups = {}
-    for s, (dn, x, top, anchor, tower_top) in enumerate(cables):
+    for dn, x, top, anchor, tower_top in cables:
         grp = anchor_groups.setdefault(anchor, ([], (tower_top, "ux")))[0] if anchor else []
         for sy in (-1.0, 1.0):
             an = b.arm(dn, x, sy * layout.anchor_y, 0.0)
             A, N = areas[k], tensions[k]
             lh = float(np.hypot(x - b.nodes[top][0], sy * layout.anchor_y))
             E_eq = float(ernst_modulus(props.cable_E, gamma, lh, N / A))
-            grp.append(len(b.elements))
-            cable_idx.append(len(b.elements))
-            b.elements.append(Truss(an, top, E_eq * A, props.cable_density * A, group="cable"))
+            e = b.add(Truss(an, top, E_eq * A, props.cable_density * A, group="cable"))
+            grp.append(e)
+            cable_idx.append(e)
             k += 1
         if not anchor:
             groups.append(grp)
             control.append((dn, "uz"))
-    for grp, ctrl in list(anchor_groups.values()) + bearing_groups:
+    for grp, ctrl in anchor_groups.values():
         groups.append(grp)
         control.append(ctrl)
-    sym = _symmetry_x(layout)
+    return groups, control, cable_idx
+
+
+def _build(layout, props, areas, tensions):
+    """Unstressed structure for given cable areas (m^2) and tensions (N).
+
+    Returns the structure, the zero-displacement groups and control DOFs,
+    the cable element indices and the x of every cable station.
+    """
+    deck_sec, tower_sec = _sections(props)
+    b = Builder()
+    deck, node_at = _deck(b, layout, _stations(layout), deck_sec)
+    supports = {deck[0]: ("uy", "uz", "rx"), deck[-1]: ("uy", "uz", "rx")}
+    cables, bearing_groups = [], []
+    for t, (tw, xt) in enumerate(zip(layout.towers, layout.piers[1:-1])):
+        tn, z_node, z_anchor_hi = _tower(b, layout, t, tw, xt, tower_sec)
+        supports[tn[0]] = ("ux", "uy", "uz", "rx", "ry", "rz")
+        dn = node_at[round(float(xt), 6)]
+        jack = _bearings(b, layout, props, xt, dn, z_node[round(-layout.bearing_drop, 6)])
+        if jack:
+            # bearing seats are set (jacked) so that the deck does not settle at
+            # the tower: otherwise the tower's shortening would load the deck
+            bearing_groups.append((jack, (dn, "uz")))
+        cables.extend(_tower_cables(t, tw, xt, z_anchor_hi, z_node, node_at, tn[-1]))
+    groups, control, cable_idx = _cable_elements(b, layout, props, cables, areas, tensions)
+    for grp, ctrl in bearing_groups:
+        groups.append(grp)
+        control.append(ctrl)
     st = Structure(nodes=np.array(b.nodes), elements=tuple(b.elements), supports=supports,
                    rigid_links=tuple(b.links), deck_nodes=tuple(deck),
-                   deck_width=layout.deck_width, symmetry_x=sym)
+                   deck_width=layout.deck_width, symmetry_x=_symmetry_x(layout))
     return st, groups, control, np.array(cable_idx), np.array([c[1] for c in cables])
 
 

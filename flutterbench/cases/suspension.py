@@ -49,12 +49,13 @@ the natural calibration parameters).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..structure import Beam, RigidLink, Section, Structure, Truss
+from ..structure import Beam, Structure, Truss
 from ..structure.prestress import GRAVITY, axial_equilibrium_residual, ernst_modulus
+from ._generator import Builder, GeneratorProperties, beam_section, levels
 
 LONGITUDINAL_SUPPORTS = ("left", "right", "none")
 
@@ -158,7 +159,7 @@ class SuspensionLayout:
 
 
 @dataclass(frozen=True)
-class SuspensionProperties:
+class SuspensionProperties(GeneratorProperties):
     """Section and material values of a suspension bridge.
 
     Deck (per unit length): ``deck_mass`` (kg/m), ``deck_mass_moment``
@@ -197,20 +198,7 @@ class SuspensionProperties:
     gravity: float = GRAVITY
 
     def __post_init__(self):
-        for f in fields(self):
-            v = getattr(self, f.name)
-            zero_ok = f.name.endswith("poisson")
-            if not (np.isfinite(v) and (v >= 0 if zero_ok else v > 0)):
-                raise ValueError(f"{f.name} must be {'non-negative' if zero_ok else 'positive'}"
-                                 f" and finite, got {v!r}")
-
-    def updated(self, **values) -> "SuspensionProperties":
-        """A copy with some values replaced (unknown names raise ValueError)."""
-        names = {f.name for f in fields(self)}
-        bad = sorted(set(values) - names)
-        if bad:
-            raise ValueError(f"unknown properties {bad}; valid: {', '.join(sorted(names))}")
-        return replace(self, **{k: float(v) for k, v in values.items()})
+        self._check_values(may_be_zero=("deck_poisson", "tower_poisson"))
 
     @property
     def cable_mass(self) -> float:
@@ -371,33 +359,6 @@ def _dead_load_geometry(layout, props, tol=1e-10, max_iter=50):
 
 # --------------------------------------------------------------------------- building
 
-class _Builder:
-    def __init__(self):
-        self.nodes = []
-        self.elements = []
-        self.links = []
-        self.forces = []
-
-    def node(self, x, y, z):
-        self.nodes.append((float(x), float(y), float(z)))
-        return len(self.nodes) - 1
-
-    def arm(self, master, x, y, z):
-        s = self.node(x, y, z)
-        self.links.append(RigidLink(master, s))
-        return s
-
-    def add(self, element, force):
-        self.elements.append(element)
-        self.forces.append(float(force))
-        return len(self.elements) - 1
-
-
-def _levels(a, b, max_len):
-    n = max(1, int(np.ceil((b - a) / max_len - 1e-9)))
-    return np.linspace(a, b, n + 1)
-
-
 def suspension_bridge(layout: SuspensionLayout, props: SuspensionProperties, *,
                       name: str = "suspension", description: str = "",
                       assumptions=()) -> SuspensionModel:
@@ -428,24 +389,56 @@ def suspension_bridge(layout: SuspensionLayout, props: SuspensionProperties, *,
     12.29
     """
     geo = _dead_load_geometry(layout, props)
-    g = props.gravity
-    H = geo["H"]
-    n = layout.panels
+    deck_sec, tower_sec = _sections(props)
+    b = Builder()
+    deck, deck_el, supports = _deck(b, layout, deck_sec)
+    tower_el, saddles = _towers(b, layout, tower_sec, supports)
+    cable_el, hanger_el, hanger_area, cable_nodes = _main_cables(b, layout, props, geo, deck,
+                                                                 saddles)
+    back_el = _backstays(b, layout, props, geo, saddles, supports)
+    X = np.array(b.nodes)
+    forces = np.array(b.forces)
+    _tower_compression(b.elements, X, forces, saddles, tower_el, tower_sec.mass, props.gravity)
+    elements = tuple(
+        replace(e, axial_force=float(f)) if isinstance(e, Beam) and f else
+        replace(e, tension=float(f)) if isinstance(e, Truss) else e
+        for e, f in zip(b.elements, forces))
+    st = Structure(nodes=X, elements=elements, supports=supports, rigid_links=tuple(b.links),
+                   deck_nodes=tuple(deck), deck_width=layout.deck_width,
+                   symmetry_x=layout.main_span / 2, name=name, description=description,
+                   assumptions=tuple(assumptions))
+    residual, weight = axial_equilibrium_residual(st, g=props.gravity)
+    state = SuspensionDeadLoad(horizontal_force=geo["H"], axial_forces=forces,
+                               equilibrium_residual=residual, weight=weight,
+                               iterations=geo["iterations"], geometry_change=geo["change"])
+    return SuspensionModel(structure=st, dead_load=state,
+                           cable_elements=np.array(cable_el), backstay_elements=np.array(back_el),
+                           hanger_elements=np.array(hanger_el),
+                           tower_elements=np.array([k for t in tower_el for k in t]),
+                           deck_elements=np.array(deck_el), cable_nodes=cable_nodes,
+                           hanger_areas=np.array(hanger_area), layout=layout, properties=props)
+
+
+def _sections(props):
+    """Deck and tower beam sections."""
+    deck = beam_section(props.deck_E, props.deck_poisson, props.deck_area,
+                        props.deck_I_vertical, props.deck_I_lateral, props.deck_J,
+                        mass=props.deck_mass, mass_moment=props.deck_mass_moment)
+    tower = beam_section(props.tower_E, props.tower_poisson, props.tower_area,
+                         props.tower_I_long, props.tower_I_lat, props.tower_J,
+                         mass=props.tower_density * props.tower_area)
+    return deck, tower
+
+
+def _deck(b, layout, section):
+    """Deck spine, one node per hanger station, and its supports at the towers.
+
+    Returns the deck nodes, the deck element indices and the supports
+    ``{node: components}`` (to be completed by the towers and back-stays).
+    """
     h = layout.hanger_spacing
-    yc = layout.cable_spacing / 2
-    Ed, Et = props.deck_E, props.tower_E
-    deck_sec = Section(EA=Ed * props.deck_area, EI_y=Ed * props.deck_I_vertical,
-                       EI_z=Ed * props.deck_I_lateral,
-                       GJ=Ed / (2 * (1 + props.deck_poisson)) * props.deck_J,
-                       mass=props.deck_mass, mass_moment=props.deck_mass_moment)
-    tower_sec = Section(EA=Et * props.tower_area, EI_y=Et * props.tower_I_long,
-                        EI_z=Et * props.tower_I_lat,
-                        GJ=Et / (2 * (1 + props.tower_poisson)) * props.tower_J,
-                        mass=props.tower_density * props.tower_area)
-    b = _Builder()
-    # deck spine, one node per hanger station
-    deck = [b.node(k * h, 0.0, 0.0) for k in range(n + 1)]
-    deck_el = [b.add(Beam(d0, d1, deck_sec, (0.0, 0.0, 1.0), "deck"), 0.0)
+    deck = [b.node(k * h, 0.0, 0.0) for k in range(layout.panels + 1)]
+    deck_el = [b.add(Beam(d0, d1, section, (0.0, 0.0, 1.0), "deck"))
                for d0, d1 in zip(deck[:-1], deck[1:])]
     supports = {}
     for end, d in (("left", deck[0]), ("right", deck[-1])):
@@ -453,22 +446,42 @@ def suspension_bridge(layout: SuspensionLayout, props: SuspensionProperties, *,
         if layout.longitudinal_support == end:
             comps = ("ux",) + comps
         supports[d] = comps
-    # towers, with the saddles on rigid arms at the top
-    tower_el, saddles, tops = [], [], []
-    EA_c, mc = props.cable_E * props.cable_area, props.cable_mass
+    return deck, deck_el, supports
+
+
+def _towers(b, layout, section, supports):
+    """The two towers (fixed at the base, a node at deck level), with the
+    saddles on rigid arms at the top.
+
+    Returns the element indices of each tower (base first) and the saddle
+    nodes of each tower, ``{-1.0: node, 1.0: node}`` by cable plane.
+    """
+    yc = layout.cable_spacing / 2
     zs = layout.saddle_level
+    tower_el, saddles = [], []
     for xt in (0.0, layout.main_span):
-        zz = _levels(-layout.deck_level, zs, layout.tower_element)
+        zz = levels(-layout.deck_level, zs, layout.tower_element)
         if not np.any(np.isclose(zz, 0.0, atol=1e-6)):
             zz = np.unique(np.concatenate([zz, [0.0]]))
         tn = [b.node(xt, 0.0, z) for z in zz]
         supports[tn[0]] = ("ux", "uy", "uz", "rx", "ry", "rz")
-        tower_el.append([b.add(Beam(a, c, tower_sec, (1.0, 0.0, 0.0), "tower"), 0.0)
+        tower_el.append([b.add(Beam(a, c, section, (1.0, 0.0, 0.0), "tower"))
                          for a, c in zip(tn[:-1], tn[1:])])
-        tops.append(tn)
         saddles.append({sy: b.arm(tn[-1], xt, sy * yc, zs) for sy in (-1.0, 1.0)})
-    # main cables and hangers
-    z = geo["z_main"]
+    return tower_el, saddles
+
+
+def _main_cables(b, layout, props, geo, deck, saddles):
+    """Main-span cables (one truss per panel, tension ``H L / h``) and the
+    hangers (from rigid arms of the deck) of both planes.
+
+    Returns the cable and hanger element indices, the hanger areas (m^2)
+    and the cable nodes, shape (2, panels + 1).
+    """
+    n, h = layout.panels, layout.hanger_spacing
+    yc = layout.cable_spacing / 2
+    EA_c, mc = props.cable_E * props.cable_area, props.cable_mass
+    H, z = geo["H"], geo["z_main"]
     cable_el, hanger_el, hanger_area = [], [], []
     cable_nodes = np.zeros((2, n + 1), int)
     for p, sy in enumerate((-1.0, 1.0)):
@@ -485,8 +498,17 @@ def suspension_bridge(layout: SuspensionLayout, props: SuspensionProperties, *,
             hanger_el.append(b.add(Truss(anchor, nodes[k], props.hanger_E * A,
                                          props.hanger_density * A, group="hanger"), T))
             hanger_area.append(A)
-    # back-stays to the fixed anchorages; a single straight element per back-stay
-    # gets Ernst's modulus for the sag it does not model
+    return cable_el, hanger_el, hanger_area, cable_nodes
+
+
+def _backstays(b, layout, props, geo, saddles, supports):
+    """Back-stays from the saddles to the fixed anchorages, on their dead-load
+    polygon with the main span's ``H``; a single straight element per
+    back-stay gets Ernst's modulus for the sag it does not model.  Returns
+    the back-stay element indices."""
+    yc = layout.cable_spacing / 2
+    H, g = geo["H"], props.gravity
+    EA_c, mc = props.cable_E * props.cable_area, props.cable_mass
     back_el = []
     for side, xt, (dxb, zb) in zip((-1.0, 1.0), (0.0, layout.main_span), geo["back"]):
         xb = xt + side * np.concatenate([[0.0], np.cumsum(dxb)])
@@ -502,12 +524,14 @@ def suspension_bridge(layout: SuspensionLayout, props: SuspensionProperties, *,
                     EA = props.cable_area * float(ernst_modulus(
                         props.cable_E, props.cable_density * g, dxb[k], N / props.cable_area))
                 back_el.append(b.add(Truss(nodes[k], nodes[k + 1], EA, mc, group="backstay"), N))
-    # tower compression, from the top down: saddle loads plus the lumped weight
-    X = np.array(b.nodes)
-    forces = np.array(b.forces)
-    els = b.elements
-    for t, (tn, tel) in enumerate(zip(tops, tower_el)):
-        # vertical pull of the cables on the saddles (their lumped cable weight included)
+    return back_el
+
+
+def _tower_compression(els, X, forces, saddles, tower_el, tower_mass, g):
+    """Set the towers' axial forces in ``forces`` (N, in place), from the top
+    down: the cables' pull on the saddles (their lumped cable weight
+    included) plus the towers' own lumped weight (``tower_mass`` kg/m)."""
+    for t, tel in enumerate(tower_el):
         load = 0.0
         for sy in (-1.0, 1.0):
             s = saddles[t][sy]
@@ -524,26 +548,8 @@ def suspension_bridge(layout: SuspensionLayout, props: SuspensionProperties, *,
             L_above = (np.linalg.norm(X[els[tel[k + 1]].j] - X[top_node])
                        if k + 1 < len(tel) else 0.0)
             L_here = np.linalg.norm(X[e.j] - X[e.i])
-            N -= g * tower_sec.mass * (L_here + L_above) / 2
+            N -= g * tower_mass * (L_here + L_above) / 2
             forces[tel[k]] = N
-    elements = tuple(
-        replace(e, axial_force=float(f)) if isinstance(e, Beam) and f else
-        replace(e, tension=float(f)) if isinstance(e, Truss) else e
-        for e, f in zip(els, forces))
-    st = Structure(nodes=X, elements=elements, supports=supports, rigid_links=tuple(b.links),
-                   deck_nodes=tuple(deck), deck_width=layout.deck_width,
-                   symmetry_x=layout.main_span / 2, name=name, description=description,
-                   assumptions=tuple(assumptions))
-    residual, weight = axial_equilibrium_residual(st, g=g)
-    state = SuspensionDeadLoad(horizontal_force=H, axial_forces=forces,
-                               equilibrium_residual=residual, weight=weight,
-                               iterations=geo["iterations"], geometry_change=geo["change"])
-    return SuspensionModel(structure=st, dead_load=state,
-                           cable_elements=np.array(cable_el), backstay_elements=np.array(back_el),
-                           hanger_elements=np.array(hanger_el),
-                           tower_elements=np.array([k for t in tower_el for k in t]),
-                           deck_elements=np.array(deck_el), cable_nodes=cable_nodes,
-                           hanger_areas=np.array(hanger_area), layout=layout, properties=props)
 
 
 # A light bridge for examples and tests (not any real structure).
