@@ -25,7 +25,8 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from ..structure.calibration import Parameter, Target, calibrate, calibration_main, evaluate
+from ..structure.calibration import Parameter, Target
+from ._calibrated import Reconstruction
 from .case import Case
 from .cable_stayed import (CableStayedLayout, CableStayedModel, CableStayedProperties, Fan,
                            Tower, cable_stayed_bridge)
@@ -187,16 +188,21 @@ DESCRIPTION = ("Hua et al. (2007) 4.2: Dongting Lake three-tower cable-stayed br
                "130+310+310+130 m, reconstructed fishbone model calibrated to Table 3")
 
 
+_RECONSTRUCTION = Reconstruction(
+    name="dongting", generator=cable_stayed_bridge, layout=LAYOUT, assumed=ASSUMED,
+    calibrated=CALIBRATED, parameters=PARAMETERS, targets=TABLE3, options=CALIBRATION_OPTIONS,
+    description=DESCRIPTION, assumptions=ASSUMPTIONS)
+
+
 def dongting_properties(values=None) -> CableStayedProperties:
     """The assumed properties updated with ``values`` (default: CALIBRATED)."""
-    return ASSUMED.updated(**(CALIBRATED if values is None else dict(values)))
+    return _RECONSTRUCTION.properties(values)
 
 
 def dongting_model(values=None, layout: CableStayedLayout = LAYOUT) -> CableStayedModel:
     """The bridge in its dead-load state for parameter ``values``
     (default: the calibrated ones; missing names keep their assumed values)."""
-    return cable_stayed_bridge(layout, dongting_properties(values), name="dongting",
-                               description=DESCRIPTION, assumptions=ASSUMPTIONS)
+    return _RECONSTRUCTION.model(values, layout)
 
 
 def dongting(values=None) -> Case:
@@ -215,31 +221,19 @@ def dongting(values=None) -> Case:
                 mass_kind="lumped")
 
 
-def _factory(values):
-    return dongting_model(values).structure
+#: Re-run the calibration that produced :data:`CALIBRATED` (see
+#: :meth:`~flutterbench.cases._calibrated.Reconstruction.recalibrate`).
+recalibrate = _RECONSTRUCTION.recalibrate
 
-
-def recalibrate(parameters=PARAMETERS, targets=TABLE3, **options):
-    """Re-run the calibration that produced :data:`CALIBRATED`.
-
-    ``options`` override :data:`CALIBRATION_OPTIONS`; parameters of
-    :data:`ASSUMED` that are not calibrated may be passed as ``fixed``.
-    """
-    opts = dict(CALIBRATION_OPTIONS)
-    opts.update(options)
-    return calibrate(_factory, parameters, targets, **opts)
-
-
-def compare(values=None, n_modes: int = 15):
-    """Table 3 against the model at ``values`` (default: CALIBRATED), as a
-    :class:`~flutterbench.structure.calibration.CalibrationResult`."""
-    vals = dict(CALIBRATED if values is None else values)
-    return evaluate(_factory, PARAMETERS, TABLE3, values=vals, n_modes=n_modes,
-                    pairing=CALIBRATION_OPTIONS["pairing"])
+#: The targets against the model at ``values`` (default: CALIBRATED), see
+#: :meth:`~flutterbench.cases._calibrated.Reconstruction.compare`.
+compare = _RECONSTRUCTION.compare
 
 
 def _main(argv=None):
-    return calibration_main("python3 -m flutterbench.cases.dongting", "Dongting Lake Bridge: compare with Table 3 or regenerate the calibrated constants", compare, recalibrate, PARAMETERS, argv)
+    return _RECONSTRUCTION.main("python3 -m flutterbench.cases.dongting",
+                                "Dongting Lake Bridge: compare with Table 3 or regenerate "
+                                "the calibrated constants", argv)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -41,7 +41,8 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from ..structure.calibration import Parameter, Target, calibrate, calibration_main, evaluate
+from ..structure.calibration import Parameter, Target
+from ._calibrated import Reconstruction
 from .case import Case
 from .suspension import (SuspensionLayout, SuspensionModel, SuspensionProperties,
                          suspension_bridge)
@@ -177,16 +178,21 @@ DESCRIPTION = ("Hua et al. (2007) 4.3: Humen suspension bridge, 888 m main span,
                "reconstructed fishbone model calibrated to its fundamental frequencies")
 
 
+_RECONSTRUCTION = Reconstruction(
+    name="humen", generator=suspension_bridge, layout=LAYOUT, assumed=ASSUMED,
+    calibrated=CALIBRATED, parameters=PARAMETERS, targets=TARGETS, options=CALIBRATION_OPTIONS,
+    description=DESCRIPTION, assumptions=ASSUMPTIONS)
+
+
 def humen_properties(values=None) -> SuspensionProperties:
     """The assumed properties updated with ``values`` (default: CALIBRATED)."""
-    return ASSUMED.updated(**(CALIBRATED if values is None else dict(values)))
+    return _RECONSTRUCTION.properties(values)
 
 
 def humen_model(values=None, layout: SuspensionLayout = LAYOUT) -> SuspensionModel:
     """The bridge in its dead-load state for parameter ``values``
     (default: the calibrated ones; missing names keep their assumed values)."""
-    return suspension_bridge(layout, humen_properties(values), name="humen",
-                             description=DESCRIPTION, assumptions=ASSUMPTIONS)
+    return _RECONSTRUCTION.model(values, layout)
 
 
 STAND_IN = ("flutter derivatives: Theodorsen closed form. For the paper's first analysis "
@@ -209,26 +215,19 @@ def humen(values=None, damping_ratio=None) -> Case:
                 mass_kind="lumped")
 
 
-def _factory(values):
-    return humen_model(values).structure
+#: Re-run the calibration that produced :data:`CALIBRATED` (see
+#: :meth:`~flutterbench.cases._calibrated.Reconstruction.recalibrate`).
+recalibrate = _RECONSTRUCTION.recalibrate
 
-
-def recalibrate(parameters=PARAMETERS, targets=TARGETS, **options):
-    """Re-run the calibration that produced :data:`CALIBRATED`."""
-    opts = dict(CALIBRATION_OPTIONS)
-    opts.update(options)
-    return calibrate(_factory, parameters, targets, **opts)
-
-
-def compare(values=None, n_modes: int = 20):
-    """The targets against the model at ``values`` (default: CALIBRATED)."""
-    vals = dict(CALIBRATED if values is None else values)
-    return evaluate(_factory, PARAMETERS, TARGETS, values=vals, n_modes=n_modes,
-                    pairing=CALIBRATION_OPTIONS["pairing"])
+#: The targets against the model at ``values`` (default: CALIBRATED), see
+#: :meth:`~flutterbench.cases._calibrated.Reconstruction.compare`.
+compare = _RECONSTRUCTION.compare
 
 
 def _main(argv=None):
-    return calibration_main("python3 -m flutterbench.cases.humen", "Humen Bridge: compare with the target frequencies or regenerate the calibration", compare, recalibrate, PARAMETERS, argv)
+    return _RECONSTRUCTION.main("python3 -m flutterbench.cases.humen",
+                                "Humen Bridge: compare with the target frequencies or "
+                                "regenerate the calibration", argv)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -19,18 +19,14 @@ The damping is the paper's Eq. (11)-(12) (``damping_form='modified'``).
 """
 from __future__ import annotations
 
-import json
-import time
-
 import numpy as np
 
 from ..aero import load_derivative_table
-from ..cases import get_case
-from ..api import solve
-from ..cases import build_problem
+from ..cases import build_problem, get_case
 from ..structure import natural_modes
+from .bridges import (add_text_rows, eigen_solves, flutter_mode_correlation, has_lateral,
+                      solve_pair, tracked_modes)
 from .figures import fig_eigenvalues, fig_rayleigh_fit
-from .humen import has_lateral, tracked_modes
 from .reference import load_reference, text_result
 from .reproduce import PartResult, register_part
 from .table import Table
@@ -46,8 +42,6 @@ STAND_IN_NOTE = ("stand-in: the paper's results use the measured H1*-H4*, A1*-A4
                  "bluff pi section poorly, so they only exercise the procedure; supply "
                  "digitised curves with --derivatives dongting=FILE.csv")
 REASON = "reconstructed model (fishbone deck, assumed cable layout and sections)"
-
-_CACHE: dict = {}
 
 
 def _speeds(cfg):
@@ -79,47 +73,32 @@ def table3(cfg, overrides=None) -> Table:
 
 
 def run(cfg, spec="theodorsen", damping=None):
-    """Full-order and multimode results of the first ten modes (cached)."""
-    key = (cfg.quick, str(spec), damping)
-    if key in _CACHE:
-        return _CACHE[key]
-    derivatives = "theodorsen" if spec == "theodorsen" else load_derivative_table(spec)
-    t0 = time.perf_counter()
-    problem = build_problem(
-        "dongting", n_modes=N_MODES, derivatives=derivatives, damping_ratio=damping,
-        damping_fit="least-squares", damping_form="modified" if damping else "rayleigh")
-    times = {"problem": time.perf_counter() - t0}
-    U, U_mm = _speeds(cfg)
-    if cfg.quick:
-        modes = [problem.modes.labels.index("S-T") + 1]
-    elif damping is None:
-        modes = N_MODES                  # all ten: Fig. 18
-    else:                                # the onset only: the deck's V, T and LS modes
-        modes = tracked_modes(problem, has_lateral(problem.aero.derivatives))
-    out = {}
-    t0 = time.perf_counter()
-    out["full-order"] = solve(problem, "full-order", wind_speeds=U, modes=modes,
-                              min_correlation=MIN_CORRELATION, tol=1e-6 if cfg.quick else 1e-8)
-    times["full-order"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    out["multimode"] = solve(problem, "multimode", wind_speeds=U_mm, modes=N_MODES,
-                             n_k=100 if cfg.quick else 300)
-    times["multimode"] = time.perf_counter() - t0
-    _CACHE[key] = (out, problem, times)
-    return _CACHE[key]
+    """Full-order and multimode results of the first ten modes (cached).
 
+    Returns ``(results, problem, times)`` as :func:`~flutterbench.harness.bridges.solve_pair`
+    gives them.
+    """
+    def build():
+        derivatives = "theodorsen" if spec == "theodorsen" else load_derivative_table(spec)
+        return build_problem(
+            "dongting", n_modes=N_MODES, derivatives=derivatives, damping_ratio=damping,
+            damping_fit="least-squares", damping_form="modified" if damping else "rayleigh")
 
-def _critical(ds):
-    if ds.attrs.get("status") != "flutter":
-        return float("nan"), float("nan")
-    return float(ds.critical_wind_speed), float(ds.critical_frequency)
+    def options(problem):
+        U, U_mm = _speeds(cfg)
+        if cfg.quick:
+            modes = [problem.modes.labels.index("S-T") + 1]
+        elif damping is None:
+            modes = N_MODES                  # all ten: Fig. 18
+        else:                                # the onset only: the deck's V, T and LS modes
+            modes = tracked_modes(problem, has_lateral(problem.aero.derivatives))
+        return {"full-order": dict(wind_speeds=U, modes=modes, min_correlation=MIN_CORRELATION,
+                                   tol=1e-6 if cfg.quick else 1e-8),
+                "multimode": dict(wind_speeds=U_mm, modes=N_MODES,
+                                  n_k=100 if cfg.quick else 300)}
 
-
-def _eigen_solves(ds):
-    try:
-        return int(json.loads(ds.attrs.get("solver_options", "{}")).get("eigen_solves", 0))
-    except ValueError:
-        return 0
+    pair = solve_pair(("dongting", cfg.quick, str(spec), damping), build, options)
+    return pair.results, pair.problem, pair.times
 
 
 def dongting_text(cfg, overrides=None):
@@ -138,23 +117,14 @@ def dongting_text(cfg, overrides=None):
         out, problem, times = run(cfg, spec, damping)
         what = "no damping" if damping is None else f"{100 * damping:g} % damping"
         kw = {"stand_in": STAND_IN} if path is None else {"reason": REASON}
-        for method, solver in (("Present procedure (full-order)", "full-order"),
-                               ("M-S method (multimode)", "multimode")):
-            u, f = _critical(out[solver])
-            note = "" if solver == "full-order" else \
-                "the paper gives the present procedure's value only"
-            t.add(f"{method}, {what}", "flutter speed", "m/s", ref["wind_speed"], u, TOLERANCE,
-                  note=note, **kw)
-            t.add(f"{method}, {what}", "flutter frequency", "Hz", ref["frequency"], f,
-                  TOLERANCE, note=note, **kw)
+        add_text_rows(t, out, ref, what, TOLERANCE, **kw)
         fo = out["full-order"]
-        text = (f"{what}: full-order {times['full-order']:.1f} s ({_eigen_solves(fo)} eigen-"
+        text = (f"{what}: full-order {times['full-order']:.1f} s ({eigen_solves(fo)} eigen-"
                 f"solves), multimode {times['multimode']:.1f} s")
         if fo.attrs.get("status") == "flutter":
             k = int(fo.critical_mode)
-            c = float(np.nanmin(fo.correlation.sel(mode=k).values[1:]))
             text += (f"; flutter mode {k} ({problem.modes.labels[k - 1]}, the paper's: the "
-                     f"10th), smallest Eq. (15) correlation {c:.3f}")
+                     f"10th), smallest Eq. (15) correlation {flutter_mode_correlation(fo):.3f}")
         t.notes.append(text)
         if damping is not None:
             d = problem.damping

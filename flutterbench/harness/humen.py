@@ -24,15 +24,13 @@ coefficients fitted by Eq. (14) to 0.5 % on all natural modes of the problem.
 """
 from __future__ import annotations
 
-import json
-import time
-
 import numpy as np
 
-from ..aero import DERIVATIVE_NAMES, MergedDerivatives, load_derivative_table
-from ..cases.humen import DAMPING_RATIO, humen
-from ..api import solve
+from ..aero import MergedDerivatives, load_derivative_table
 from ..cases import build_problem
+from ..cases.humen import DAMPING_RATIO, humen
+from .bridges import (add_flutter_rows, add_text_rows, critical, eigen_solves,
+                      flutter_mode_correlation, has_lateral, solve_pair, tracked_modes)
 from .figures import fig_eigenvalues
 from .reference import load_reference, text_result
 from .reproduce import PartResult, register_part
@@ -50,8 +48,6 @@ STAND_IN_NOTE = ("stand-in: the measured A2*, A3*, H1* of the paper's Fig. 21 ar
 REASON = ("reconstructed model (assumed side spans, supports, cable and tower values; the "
           "first S-V mode at 0.17 Hz, see the case's assumptions), not tuned to the paper")
 
-_CACHE: dict = {}
-
 
 def _settings(cfg):
     """Sweeps: the full-order solver every 5 m/s; the multimode K-search (whose
@@ -61,28 +57,6 @@ def _settings(cfg):
                     mm_speeds=np.array([0.0, 60.0, 120.0]), n_k=100, tol=1e-6, quick=True)
     return dict(n_modes=N_MODES, speeds=np.arange(0.0, 120.0 + 1e-9, 5.0),
                 mm_speeds=np.arange(0.0, 120.0 + 1e-9, 10.0), n_k=300, tol=1e-8, quick=False)
-
-
-def tracked_modes(problem, lateral=False):
-    """1-based natural modes the full-order solver tracks: the deck's vertical,
-    torsional and longitudinal modes (lateral ones too if ``lateral``).
-
-    With Theodorsen's derivatives (no lateral terms) lateral and cable-only
-    modes carry no self-excited force and stay neutral; tracking them only
-    costs time.
-    """
-    kinds = ("V", "T", "LS", "L") if lateral else ("V", "T", "LS")
-    return [k + 1 for k, lab in enumerate(problem.modes.labels)
-            if lab.split("-")[-1] in kinds]
-
-
-def has_lateral(derivatives):
-    """True if any lateral (drag or p-motion) derivative is nonzero."""
-    K = np.geomspace(0.05, 5.0, 25)
-    v = derivatives(K)
-    lateral = [i for i, n in enumerate(DERIVATIVE_NAMES)
-               if n in ("H5", "H6", "A5", "A6") or n.startswith("P")]
-    return bool(np.any(v[lateral] != 0))
 
 
 def derivative_set(spec):
@@ -95,56 +69,36 @@ def derivative_set(spec):
 def run_pair(cfg, spec="theodorsen", damping=None):
     """Full-order and multimode results for one derivative set and damping.
 
-    Returns ``{"full-order": ds, "multimode": ds}``, the problem and timings
-    (s); cached per ``(quick, spec, damping)``.
+    Returns ``{"full-order": ds, "multimode": ds}``, the problem, timings
+    (s) and the tracked modes; cached per ``(quick, spec, damping)``.
     """
-    key = (cfg.quick, str(spec), damping)
-    if key in _CACHE:
-        return _CACHE[key]
     s = _settings(cfg)
-    t0 = time.perf_counter()
-    problem = build_problem(
-        humen(), n_modes=s["n_modes"], derivatives=derivative_set(spec),
-        damping_ratio=damping, damping_fit="least-squares",
-        damping_form="modified" if damping else "rayleigh")
-    t_problem = time.perf_counter() - t0
-    modes = tracked_modes(problem, has_lateral(problem.aero.derivatives))
-    if s["quick"]:
-        modes = [problem.modes.labels.index("S-T") + 1]
-    out, times = {}, {"problem": t_problem}
-    t0 = time.perf_counter()
-    out["full-order"] = solve(problem, "full-order", wind_speeds=s["speeds"], modes=modes,
-                              min_correlation=MIN_CORRELATION, tol=s["tol"])
-    times["full-order"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    out["multimode"] = solve(problem, "multimode", wind_speeds=s["mm_speeds"],
-                             modes=s["n_modes"], n_k=s["n_k"])
-    times["multimode"] = time.perf_counter() - t0
-    _CACHE[key] = (out, problem, times, modes)
-    return _CACHE[key]
 
+    def build():
+        return build_problem(
+            humen(), n_modes=s["n_modes"], derivatives=derivative_set(spec),
+            damping_ratio=damping, damping_fit="least-squares",
+            damping_form="modified" if damping else "rayleigh")
 
-def _critical(ds):
-    if ds.attrs.get("status") != "flutter":
-        return float("nan"), float("nan")
-    return float(ds.critical_wind_speed), float(ds.critical_frequency)
+    def options(problem):
+        modes = tracked_modes(problem, has_lateral(problem.aero.derivatives))
+        if s["quick"]:
+            modes = [problem.modes.labels.index("S-T") + 1]
+        return {"full-order": dict(wind_speeds=s["speeds"], modes=modes,
+                                   min_correlation=MIN_CORRELATION, tol=s["tol"]),
+                "multimode": dict(wind_speeds=s["mm_speeds"], modes=s["n_modes"],
+                                  n_k=s["n_k"])}
 
-
-def flutter_mode_correlation(ds):
-    """Smallest Eq. (15) correlation of the mode that flutters over the sweep
-    (NaN without flutter)."""
-    if ds.attrs.get("status") != "flutter":
-        return float("nan")
-    c = ds.correlation.sel(mode=int(ds.critical_mode)).values[1:]
-    return float(np.nanmin(c))
+    pair = solve_pair(("humen", cfg.quick, str(spec), damping), build, options)
+    return pair.results, pair.problem, pair.times, pair.options["full-order"]["modes"]
 
 
 def _describe(out, problem, times, modes):
     fo, mm = out["full-order"], out["multimode"]
-    (uf, ff), (um, fm) = _critical(fo), _critical(mm)
+    (uf, ff), (um, fm) = critical(fo), critical(mm)
     lab = problem.modes.labels
     parts = [f"full-order tracked natural modes {modes} in {times['full-order']:.1f} s "
-             f"({int(_opt(fo, 'eigen_solves'))} eigen-solves); multimode on "
+             f"({eigen_solves(fo)} eigen-solves); multimode on "
              f"{problem.modes.n_modes} modes in {times['multimode']:.1f} s"]
     if np.isfinite(uf):
         k = int(fo.critical_mode)
@@ -157,13 +111,6 @@ def _describe(out, problem, times, modes):
     return "; ".join(parts)
 
 
-def _opt(ds, name):
-    try:
-        return json.loads(ds.attrs.get("solver_options", "{}")).get(name, float("nan"))
-    except ValueError:
-        return float("nan")
-
-
 def humen_text(cfg, overrides=None):
     """The text results of section 4.3 (Theodorsen derivatives)."""
     t = Table("humen_text", "Humen Bridge, section 4.3: flutter with Theodorsen derivatives "
@@ -174,15 +121,7 @@ def humen_text(cfg, overrides=None):
         ref = text_result(rid)
         out, problem, times, modes = run_pair(cfg, "theodorsen", damping)
         what = "no damping" if damping is None else f"{100 * damping:g} % damping"
-        for method, solver in (("Present procedure (full-order)", "full-order"),
-                               ("M-S method (multimode)", "multimode")):
-            u, f = _critical(out[solver])
-            note = "" if solver == "full-order" else \
-                "the paper gives the present procedure's value only"
-            t.add(f"{method}, {what}", "flutter speed", "m/s", ref["wind_speed"], u, TOLERANCE,
-                  note=note, reason=REASON)
-            t.add(f"{method}, {what}", "flutter frequency", "Hz", ref["frequency"], f,
-                  TOLERANCE, note=note, reason=REASON)
+        add_text_rows(t, out, ref, what, TOLERANCE, reason=REASON)
         t.notes.append(f"{what}: {_describe(out, problem, times, modes)}")
         if damping is not None:
             d = problem.damping
@@ -215,12 +154,10 @@ def table4(cfg, overrides=None):
         kw = {"stand_in": STAND_IN} if path is None else {"reason": REASON}
         for method, solver in (("Present procedure", "full-order"), ("M-S method", "multimode")):
             i = methods.index(method)
-            u, f = _critical(out[solver])
             note = f"{solver} solver" + ("" if path is None else f", derivatives {spec}")
-            t.add(f"{method}, {angle} deg", "flutter speed", "m/s",
-                  float(ref[f"wind_speed_{key}"][i]), u, TOLERANCE, note=note, **kw)
-            t.add(f"{method}, {angle} deg", "flutter frequency", "Hz",
-                  float(ref[f"frequency_{key}"][i]), f, TOLERANCE, note=note, **kw)
+            add_flutter_rows(t, f"{method}, {angle} deg", out[solver],
+                             float(ref[f"wind_speed_{key}"][i]), float(ref[f"frequency_{key}"][i]),
+                             TOLERANCE, note=note, **kw)
         i = methods.index("Wind tunnel tests")
         t.add(f"Wind tunnel tests, {angle} deg", "flutter speed", "m/s",
               float(ref[f"wind_speed_{key}"][i]), None, status="not run",

@@ -1,0 +1,53 @@
+"""The solver options a result records.
+
+:func:`~flutterbench.results.schema.make_result` stores a solver's options
+(and counters such as ``eigen_solves``) as JSON in the ``solver_options``
+attribute, since netCDF attributes hold no dicts; :func:`solver_options`
+reads them back.
+"""
+from __future__ import annotations
+
+import json
+
+
+def solver_options(ds, name=None, default=None):
+    """The solver options recorded in a result, or one of them.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A result Dataset (from a solver or :func:`~flutterbench.results.load_result`).
+    name : str, optional
+        One option; without it, the dict of all.
+    default : optional
+        Returned for ``name`` when the result does not record it.
+
+    Returns
+    -------
+    dict, or the value of ``name``
+
+    Raises
+    ------
+    ValueError
+        If the ``solver_options`` attribute is not a JSON object.
+
+    Examples
+    --------
+    >>> import xarray as xr
+    >>> ds = xr.Dataset(attrs={"solver_options": '{"eigen_solves": 12, "tol": 1e-08}'})
+    >>> solver_options(ds)
+    {'eigen_solves': 12, 'tol': 1e-08}
+    >>> solver_options(ds, "eigen_solves"), solver_options(ds, "n_k", default=0)
+    (12, 0)
+    """
+    text = ds.attrs.get("solver_options", "{}")
+    try:
+        opts = json.loads(text)
+    except ValueError as exc:
+        raise ValueError(f"result attribute solver_options is not JSON: {text!r}") from exc
+    if not isinstance(opts, dict):
+        raise ValueError(f"result attribute solver_options is not a JSON object: {text!r}")
+    return opts if name is None else opts.get(name, default)
+
+
+__all__ = ["solver_options"]
