@@ -17,7 +17,6 @@ import scipy.sparse as sp
 from flutterbench.aero import CONVENTIONS, AeroelasticModel, conventions
 from flutterbench import solve
 from flutterbench.cases import build_problem
-from flutterbench.solvers import FlutterProblem
 from flutterbench.solvers.frequency.modal import ModalBasis
 from flutterbench.solvers.frequency.physical import PhysicalBasis
 from flutterbench.solvers.estimates import fundamental_pair

@@ -7,7 +7,6 @@ import pytest
 from flutterbench.cases import case1
 from flutterbench import solve
 from flutterbench.cases import build_problem
-from flutterbench.solvers import FlutterProblem
 
 SPEEDS = [0.0, 120.0, 150.0]
 FREQUENCY_DOMAIN = ("full-order", "multimode", "two-mode")

@@ -9,35 +9,15 @@ import scipy.sparse as sp
 from flutterbench.cases import case1
 from flutterbench.cases.continuous import continuous_case
 from flutterbench.cli import main
-from flutterbench.results import validate
+from flutterbench.results import solver_options, validate
 from flutterbench import solve
 from flutterbench.cases import build_problem
-from flutterbench.solvers import FlutterProblem
 from flutterbench.solvers.frequency.physical import PhysicalBasis
 from flutterbench.solvers.frequency.newton import newton
 from flutterbench.solvers.frequency.pencil import Pencil
 from flutterbench.solvers.frequency.tracking import IterationOptions, TrackState, iterate_frequency
 
 SPEEDS = np.arange(0.0, 181.0, 20.0)
-
-DECK = """
-name = "toml-deck"
-[deck]
-span = 240.0
-elements = 24
-supports = "simply-supported"
-width = 30.0
-[deck.section]
-EI_vertical = 1.5e12
-EI_lateral = 2.0e13
-GJ = 3.0e11
-mass = 1.6e4
-mass_moment = 2.4e6
-[aero]
-air_density = 1.225
-[damping]
-ratio = 0.005
-"""
 
 
 @pytest.fixture(scope="module")
@@ -64,7 +44,7 @@ def _check_critical_only(ds, ref):
     zeta = ds.damping_ratio.values[:, 0]
     assert zeta[0] > 0 > zeta[2] and abs(zeta[1]) < 1e-12
     assert bool(ds.converged.all())
-    assert json.loads(ds.attrs["solver_options"])["critical_only"] is True
+    assert solver_options(ds, "critical_only") is True
 
 
 def test_critical_only_equals_sweep_case1(problem, sweep_result):
@@ -73,10 +53,8 @@ def test_critical_only_equals_sweep_case1(problem, sweep_result):
     assert ds.mode_label.item() == "S-T"
 
 
-def test_critical_only_equals_sweep_damped_deck(tmp_path):
-    path = tmp_path / "deck.toml"
-    path.write_text(DECK)
-    problem = build_problem(str(path))
+def test_critical_only_equals_sweep_damped_deck(deck_file):
+    problem = build_problem(str(deck_file(damping=0.005)))
     assert problem.damping is not None
     speeds = np.linspace(0, 250, 11)
     ref = solve(problem, "full-order", wind_speeds=speeds)

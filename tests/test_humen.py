@@ -11,7 +11,6 @@ from flutterbench.cli import main
 from flutterbench.harness.humen import tracked_modes
 from flutterbench import solve
 from flutterbench.cases import build_problem
-from flutterbench.solvers import FlutterProblem
 from flutterbench.solvers.frequency.physical import PhysicalBasis
 from flutterbench.solvers.frequency.tracking import IterationOptions, TrackState, advance
 

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 
 import property_checks as pc
 from flutterbench.cases import build_problem
-from flutterbench.solvers import FlutterProblem, available_solvers, get_solver
+from flutterbench.solvers import available_solvers, get_solver
 from flutterbench.structure import assemble
 from strategies import (convention_names, decks, derivative_sets,
                         derivative_values, harmonic_motions, perturbed_theodorsen)

@@ -9,7 +9,6 @@ from flutterbench.cases import case1
 from flutterbench.results import load_result, save_result
 from flutterbench import solve
 from flutterbench.cases import build_problem
-from flutterbench.solvers import FlutterProblem
 from strategies import DeckSpec, PerturbedTheodorsen, TabulatedDerivatives
 
 

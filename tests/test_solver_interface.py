@@ -30,8 +30,8 @@ import property_checks as pc
 from flutterbench.cases import build_problem, case1
 from flutterbench.cases.case1 import AIR_DENSITY, EI_VERTICAL, GJ, MASS, MASS_MOMENT, SPAN, WIDTH
 from flutterbench.cli import main
-from flutterbench.results import load_result, save_result, validate
-from flutterbench.solvers import (ENTRY_POINT_GROUP, FlutterProblem, Solver, available_solvers,
+from flutterbench.results import load_result, save_result, solver_options, validate
+from flutterbench.solvers import (ENTRY_POINT_GROUP, Solver, available_solvers,
                                   get_solver)
 from flutterbench.solvers import base as solver_base
 from flutterbench.solvers.frequency.two_mode import uniform_beam_closed_form
@@ -136,7 +136,7 @@ def test_result_follows_the_schema(name, results):
     assert np.iscomplexobj(ds.eigenvalue.values)
     assert ds.eigenvalue.dims == ("wind_speed", "mode")
     assert ds.converged.dtype == bool
-    json.loads(ds.attrs["solver_options"])
+    assert isinstance(solver_options(ds), dict)   # a JSON object, read back
 
 
 @pytest.mark.parametrize("name", sorted(SOLVERS))

@@ -10,7 +10,7 @@ from flutterbench.cli import main
 from flutterbench.results import load_result, save_result
 from flutterbench import solve
 from flutterbench.cases import build_problem
-from flutterbench.solvers import FlutterProblem, get_solver
+from flutterbench.solvers import get_solver
 from flutterbench.solvers.frequency.two_mode import uniform_beam_closed_form
 
 SPEEDS = np.arange(0.0, 181.0, 20.0)
@@ -111,30 +111,9 @@ def test_unconverged_iteration_is_flagged(problem):
     assert not bool(ds.converged.sel(wind_speed=100.0).all())
 
 
-DECK = """
-name = "toml-deck"
-[deck]
-span = 240.0
-elements = 24
-supports = "simply-supported"
-width = 30.0
-[deck.section]
-EI_vertical = 1.5e12
-EI_lateral = 2.0e13
-GJ = 3.0e11
-mass = 1.6e4
-mass_moment = 2.4e6
-[aero]
-air_density = 1.225
-"""
-
-
 @pytest.mark.parametrize("damping", [None, 0.005])
-def test_toml_deck_solvers_agree(tmp_path, damping):
-    text = DECK + (f"[damping]\nratio = {damping}\n" if damping else "")
-    path = tmp_path / "deck.toml"
-    path.write_text(text)
-    problem = build_problem(str(path))
+def test_toml_deck_solvers_agree(deck_file, damping):
+    problem = build_problem(str(deck_file(damping)))
     assert (problem.damping is None) == (damping is None)
     speeds = np.linspace(0, 250, 11)
     res = {s: solve(problem, s, wind_speeds=speeds) for s in ("full-order", "multimode",

@@ -5,8 +5,7 @@ import numpy as np
 import pytest
 
 from flutterbench.cases import humen as hm
-from flutterbench.cases.suspension import (DEMO_PROPERTIES, SuspensionLayout,
-                                           suspension_bridge)
+from flutterbench.cases.suspension import DEMO_PROPERTIES, suspension_bridge
 from flutterbench.structure import Truss, assemble, natural_modes
 from flutterbench.structure.assembly import MechanismError, constraint_transform
 from flutterbench.structure.prestress import axial_equilibrium_residual, gravity_load
