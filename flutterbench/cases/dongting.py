@@ -28,8 +28,7 @@ from dataclasses import replace
 from ..structure.calibration import Parameter, Target
 from ._calibrated import Reconstruction
 from .case import Case
-from .cable_stayed import (CableStayedLayout, CableStayedModel, CableStayedProperties, Fan,
-                           Tower, cable_stayed_bridge)
+from .cable_stayed import CableStayedLayout, CableStayedProperties, Fan, Tower, cable_stayed_bridge
 
 # --- published (Hua et al. 2007, section 4.2 and Table 3) ------------------
 SPANS = (130.0, 310.0, 310.0, 130.0)      # m
@@ -194,15 +193,15 @@ _RECONSTRUCTION = Reconstruction(
     description=DESCRIPTION, assumptions=ASSUMPTIONS)
 
 
-def dongting_properties(values=None) -> CableStayedProperties:
-    """The assumed properties updated with ``values`` (default: CALIBRATED)."""
-    return _RECONSTRUCTION.properties(values)
+#: ``dongting_properties(values=None)``: the assumed properties updated with
+#: ``values`` (default: CALIBRATED), a :class:`CableStayedProperties`.
+dongting_properties = _RECONSTRUCTION.properties
 
-
-def dongting_model(values=None, layout: CableStayedLayout = LAYOUT) -> CableStayedModel:
-    """The bridge in its dead-load state for parameter ``values``
-    (default: the calibrated ones; missing names keep their assumed values)."""
-    return _RECONSTRUCTION.model(values, layout)
+#: ``dongting_model(values=None, layout=LAYOUT)``: the bridge in its dead-load
+#: state for parameter ``values`` (default: the calibrated ones; missing
+#: names keep their assumed values), a
+#: :class:`~flutterbench.cases.cable_stayed.CableStayedModel`.
+dongting_model = _RECONSTRUCTION.model
 
 
 def dongting(values=None) -> Case:

@@ -44,8 +44,7 @@ from dataclasses import replace
 from ..structure.calibration import Parameter, Target
 from ._calibrated import Reconstruction
 from .case import Case
-from .suspension import (SuspensionLayout, SuspensionModel, SuspensionProperties,
-                         suspension_bridge)
+from .suspension import SuspensionLayout, SuspensionProperties, suspension_bridge
 
 # --- published (Hua et al. 2007, section 4.3; DATA.md) ----------------------
 MAIN_SPAN = 888.0                 # m
@@ -184,15 +183,15 @@ _RECONSTRUCTION = Reconstruction(
     description=DESCRIPTION, assumptions=ASSUMPTIONS)
 
 
-def humen_properties(values=None) -> SuspensionProperties:
-    """The assumed properties updated with ``values`` (default: CALIBRATED)."""
-    return _RECONSTRUCTION.properties(values)
+#: ``humen_properties(values=None)``: the assumed properties updated with
+#: ``values`` (default: CALIBRATED), a :class:`SuspensionProperties`.
+humen_properties = _RECONSTRUCTION.properties
 
-
-def humen_model(values=None, layout: SuspensionLayout = LAYOUT) -> SuspensionModel:
-    """The bridge in its dead-load state for parameter ``values``
-    (default: the calibrated ones; missing names keep their assumed values)."""
-    return _RECONSTRUCTION.model(values, layout)
+#: ``humen_model(values=None, layout=LAYOUT)``: the bridge in its dead-load
+#: state for parameter ``values`` (default: the calibrated ones; missing
+#: names keep their assumed values), a
+#: :class:`~flutterbench.cases.suspension.SuspensionModel`.
+humen_model = _RECONSTRUCTION.model
 
 
 STAND_IN = ("flutter derivatives: Theodorsen closed form. For the paper's first analysis "

@@ -113,6 +113,16 @@ def add_text_rows(table, results, ref, what, tolerance, **row):
                          ref["frequency"], tolerance, note=note, **row)
 
 
+def rayleigh_note(what, problem, figure=""):
+    """A table note on the damping of ``problem``: the Rayleigh coefficients
+    fitted by Eq. (14) over all its natural modes, used in the modified form
+    of Eq. (12); ``figure`` names the paper's figure of the fit."""
+    d = problem.damping
+    where = f", {figure}" if figure else ""
+    return (f"{what}: Rayleigh alpha = {d.alpha:.4g} 1/s, beta = {d.beta:.4g} s (Eq. 14 least "
+            f"squares over modes 1-{problem.modes.n_modes}{where}), modified form of Eq. (12)")
+
+
 def tracked_modes(problem, lateral=False):
     """1-based natural modes the full-order solver tracks: the deck's vertical,
     torsional and longitudinal modes (lateral ones too if ``lateral``).
@@ -136,4 +146,5 @@ def has_lateral(derivatives):
 
 
 __all__ = ["PairRun", "add_flutter_rows", "add_text_rows", "critical", "eigen_solves",
-           "flutter_mode_correlation", "has_lateral", "solve_pair", "tracked_modes"]
+           "flutter_mode_correlation", "has_lateral", "rayleigh_note", "solve_pair",
+           "tracked_modes"]

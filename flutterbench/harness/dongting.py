@@ -25,7 +25,7 @@ from ..aero import load_derivative_table
 from ..cases import build_problem, get_case
 from ..structure import natural_modes
 from .bridges import (add_text_rows, eigen_solves, flutter_mode_correlation, has_lateral,
-                      solve_pair, tracked_modes)
+                      rayleigh_note, solve_pair, tracked_modes)
 from .figures import fig_eigenvalues, fig_rayleigh_fit
 from .reference import load_reference, text_result
 from .reproduce import PartResult, register_part
@@ -127,10 +127,7 @@ def dongting_text(cfg, overrides=None):
                      f"10th), smallest Eq. (15) correlation {flutter_mode_correlation(fo):.3f}")
         t.notes.append(text)
         if damping is not None:
-            d = problem.damping
-            t.notes.append(f"{what}: Eq. (14) least squares over modes 1-{N_MODES}: alpha = "
-                           f"{d.alpha:.4g} 1/s, beta = {d.beta:.4g} s (Fig. 19), modified form "
-                           f"of Eq. (12)")
+            t.notes.append(rayleigh_note(what, problem, "Fig. 19"))
         results.update({f"dongting_{tag}_{k}": v for k, v in out.items()})
     return t, results
 

@@ -30,7 +30,8 @@ from ..aero import MergedDerivatives, load_derivative_table
 from ..cases import build_problem
 from ..cases.humen import DAMPING_RATIO, humen
 from .bridges import (add_flutter_rows, add_text_rows, critical, eigen_solves,
-                      flutter_mode_correlation, has_lateral, solve_pair, tracked_modes)
+                      flutter_mode_correlation, has_lateral, rayleigh_note, solve_pair,
+                      tracked_modes)
 from .figures import fig_eigenvalues
 from .reference import load_reference, text_result
 from .reproduce import PartResult, register_part
@@ -124,10 +125,7 @@ def humen_text(cfg, overrides=None):
         add_text_rows(t, out, ref, what, TOLERANCE, reason=REASON)
         t.notes.append(f"{what}: {_describe(out, problem, times, modes)}")
         if damping is not None:
-            d = problem.damping
-            t.notes.append(f"{what}: Rayleigh alpha = {d.alpha:.4g} 1/s, beta = {d.beta:.4g} s "
-                           f"(Eq. 14 least squares over modes 1-{problem.modes.n_modes}), "
-                           f"modified form of Eq. (12)")
+            t.notes.append(rayleigh_note(what, problem))
         results.update({f"humen_theodorsen_{tag}_{k}": v for k, v in out.items()})
     _, problem, _, _ = run_pair(cfg, "theodorsen", None)
     m = problem.modes
