@@ -4,16 +4,17 @@ A reconstructed bridge is a generator (:func:`~flutterbench.cases.cable_stayed.c
 :func:`~flutterbench.cases.suspension.suspension_bridge`), a layout, assumed
 properties, the calibrated values that replace some of them, and the
 calibration (parameters, targets, options) that produced those values.
-:class:`Reconstruction` holds these and gives the model, the comparison with
-the targets and the re-run of the calibration, so that each case module
-states only its data.
+:class:`Reconstruction` holds these and gives the model, the built-in case,
+the comparison with the targets and the re-run of the calibration, so that
+each case module states only its data.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Callable
 
 from ..structure.calibration import calibrate, calibration_main, evaluate
+from .case import Case
 
 
 @dataclass(frozen=True)
@@ -65,6 +66,16 @@ class Reconstruction:
         return self.generator(self.layout if layout is None else layout,
                               self.properties(values), name=self.name,
                               description=self.description, assumptions=self.assumptions)
+
+    def case(self, values=None, *, air_density, stand_in, damping_ratio=None) -> Case:
+        """The built-in :class:`~flutterbench.cases.case.Case` of the model at
+        ``values``, with Theodorsen's derivatives; ``stand_in`` (str) is the
+        assumption that says what those derivatives stand in for."""
+        assumptions = self.assumptions + (stand_in,)
+        st = replace(self.model(values).structure, assumptions=assumptions)
+        return Case(name=self.name, structure=st, air_density=air_density,
+                    derivatives="theodorsen", damping_ratio=damping_ratio,
+                    description=self.description, assumptions=assumptions, mass_kind="lumped")
 
     def structure(self, values):
         """The model's structure: the factory the calibration evaluates."""

@@ -23,8 +23,6 @@ to paste here, with the fit report.
 """
 from __future__ import annotations
 
-from dataclasses import replace
-
 from ..structure.calibration import Parameter, Target
 from ._calibrated import Reconstruction
 from .case import Case
@@ -204,20 +202,17 @@ dongting_properties = _RECONSTRUCTION.properties
 dongting_model = _RECONSTRUCTION.model
 
 
+STAND_IN = ("flutter derivatives: Theodorsen closed form as a STAND-IN; the paper's measured "
+            "derivatives (Fig. 15) are shown only as figures")
+
+
 def dongting(values=None) -> Case:
     """Built-in case ``dongting``: the calibrated reconstruction.
 
     The aerodynamic side uses the Theodorsen derivatives as a stand-in: the
     measured derivatives of the paper's Fig. 15 are not tabulated.
     """
-    st = dongting_model(values).structure
-    assumptions = ASSUMPTIONS + (
-        "flutter derivatives: Theodorsen closed form as a STAND-IN; the paper's measured "
-        "derivatives (Fig. 15) are shown only as figures",)
-    st = replace(st, assumptions=assumptions)
-    return Case(name="dongting", structure=st, air_density=1.225, derivatives="theodorsen",
-                damping_ratio=None, description=DESCRIPTION, assumptions=assumptions,
-                mass_kind="lumped")
+    return _RECONSTRUCTION.case(values, air_density=1.225, stand_in=STAND_IN)
 
 
 #: Re-run the calibration that produced :data:`CALIBRATED` (see

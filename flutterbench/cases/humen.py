@@ -39,8 +39,6 @@ The calibrated values are stored in :data:`CALIBRATED`.  To regenerate them::
 """
 from __future__ import annotations
 
-from dataclasses import replace
-
 from ..structure.calibration import Parameter, Target
 from ._calibrated import Reconstruction
 from .case import Case
@@ -206,12 +204,8 @@ def humen(values=None, damping_ratio=None) -> Case:
     ``damping_ratio`` (default None: undamped, as the paper's first analysis);
     Table 4 uses 0.005 (:data:`DAMPING_RATIO`).
     """
-    st = humen_model(values).structure
-    assumptions = ASSUMPTIONS + (STAND_IN,)
-    st = replace(st, assumptions=assumptions)
-    return Case(name="humen", structure=st, air_density=AIR_DENSITY, derivatives="theodorsen",
-                damping_ratio=damping_ratio, description=DESCRIPTION, assumptions=assumptions,
-                mass_kind="lumped")
+    return _RECONSTRUCTION.case(values, air_density=AIR_DENSITY, stand_in=STAND_IN,
+                                damping_ratio=damping_ratio)
 
 
 #: Re-run the calibration that produced :data:`CALIBRATED` (see
