@@ -4,7 +4,14 @@ it and compute its lowest 20 modes.
     python3 benchmarks/bench_dongting_modes.py [--repeat 5]
 
 Prints the best and median of ``--repeat`` runs, with the default BLAS
-threading and with one BLAS thread (the generator itself always runs with one).
+threading and with one BLAS thread (the generator itself always runs with one),
+and the best CPU time of this process for building the case and computing 20
+modes with one BLAS thread, against a budget of 0.8 s (:data:`CPU_BUDGET`;
+this was an assert in ``tests/test_dongting.py``, where timings do not
+belong).  CPU time of the process leaves out other jobs on a shared machine;
+on an idle machine the wall time is about the same.  One calibration
+evaluation (:mod:`flutterbench.cases.dongting`) is one such build and modal
+analysis, so a recalibration costs about its evaluations times this.
 """
 from __future__ import annotations
 
@@ -33,6 +40,20 @@ def once():
     return t1 - t0, t2 - t1, t3 - t2, system.n_dofs
 
 
+CPU_BUDGET = 0.8   # s: build (dead-load state included) + 20 modes, one BLAS thread
+
+
+def cpu_best(repeat):
+    """Best CPU time (s) of this process to build the case and compute 20 modes."""
+    best = np.inf
+    with threadpool_limits(limits=1, user_api="blas"):
+        for _ in range(repeat):
+            t0 = time.process_time()
+            natural_modes(get_case("dongting").structure, 20)
+            best = min(best, time.process_time() - t0)
+    return best
+
+
 def report(title, runs):
     r = np.array([x[:3] for x in runs])
     tot = r.sum(axis=1)
@@ -49,6 +70,9 @@ def main(argv=None):
     report("default BLAS threads", [once() for _ in range(args.repeat)])
     with threadpool_limits(limits=1, user_api="blas"):
         report("one BLAS thread    ", [once() for _ in range(args.repeat)])
+    cpu = cpu_best(args.repeat)
+    print(f"CPU time, build + 20 modes, one BLAS thread: best {cpu:.3f} s "
+          f"({'within' if cpu < CPU_BUDGET else 'OVER'} the {CPU_BUDGET:g} s budget)")
     return 0
 
 
