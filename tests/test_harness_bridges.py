@@ -44,14 +44,45 @@ def test_files_and_statuses(run):
                 "fig22_humen_eigenvalues_theodorsen", "fig23_humen_eigenvalues_0deg",
                 "fig24_humen_eigenvalues_3deg"):
         assert (out / "figures" / f"{fig}.png").stat().st_size > 10_000, fig
-    for name in ("humen_theodorsen_undamped_full-order", "humen_theodorsen_damped_multimode",
-                 "humen_table4_3deg_full-order", "dongting_undamped_full-order",
-                 "dongting_damped_multimode"):
-        ds = load_result(out / "results" / f"{name}.nc")
-        assert "correlation" in ds or "multimode" in name
     report = (out / "REPORT.md").read_text()
     assert "Table 3" in report and "Table 4" in report
     assert not list(out.rglob("*.part*"))
+
+
+#: saved result -> (table, row item, solver, modal damping ratio of its problem)
+SAVED = {
+    "humen_theodorsen_undamped_full-order":
+        ("humen_text", "Present procedure (full-order), no damping", "full-order", 0.0),
+    "humen_theodorsen_damped_multimode":
+        ("humen_text", "M-S method (multimode), 0.5 % damping", "multimode", 0.005),
+    "humen_table4_3deg_full-order": ("table4", "Present procedure, 3 deg", "full-order", 0.005),
+    "dongting_undamped_full-order":
+        ("dongting_text", "Present procedure (full-order), no damping", "full-order", 0.0),
+    "dongting_damped_multimode":
+        ("dongting_text", "M-S method (multimode), 0.5 % damping", "multimode", 0.005),
+}
+
+
+def test_saved_results_are_the_ones_the_tables_report(run):
+    """Each file in results/ is the result its table row was computed from:
+    the solver and damping its name says, the row's critical speed and
+    frequency, and the solver's own content (full-order: the Eq. (15)
+    correlation of its tracked mode; multimode: every mode of its modal
+    basis, 1 to n, at every speed)."""
+    out, tables, _ = run
+    for name, (key, item, solver, ratio) in SAVED.items():
+        ds = load_result(out / "results" / f"{name}.nc")
+        assert ds.attrs["solver"] == solver, name
+        assert ds.attrs["problem_damping_ratio"] == ratio, name
+        row = {r.quantity: r.ours for r in tables[key].rows if r.item == item}
+        assert float(ds.critical_wind_speed) == pytest.approx(row["flutter speed"], rel=1e-12)
+        assert float(ds.critical_frequency) == pytest.approx(row["flutter frequency"], rel=1e-12)
+        if solver == "full-order":
+            assert np.isfinite(ds.correlation.values).all(), name
+        else:
+            n = ds.sizes["mode"]
+            assert n >= 10 and list(ds.mode.values) == list(range(1, n + 1)), name
+            assert np.isfinite(ds.eigenvalue.values).all(), name
 
 
 def test_table3_reproduced_mode_by_mode(run):
