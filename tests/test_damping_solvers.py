@@ -1,4 +1,11 @@
-"""Issue 5: mechanical (Rayleigh) damping in every solver."""
+"""Mechanical (Rayleigh) damping in every solver.
+
+With Eq. (10), Eq. (14) and the modified form of Eq. (12) on case 1, all
+solvers agree on the critical point, which damping raises; at zero wind each
+mode has the prescribed Rayleigh damping; results record the damping they
+used (and say so when there is none); Eq. (12) gives another onset than
+plain Rayleigh damping; a TOML ``[damping]`` table selects damping.
+"""
 import warnings
 
 import numpy as np
@@ -12,7 +19,9 @@ SPEEDS = [0.0, 120.0, 150.0]
 FREQUENCY_DOMAIN = ("full-order", "multimode", "two-mode")
 TD_FAST = dict(steps_per_period=24, periods=8, skip_periods=1.0)
 RATIO = 0.005
-UNDAMPED = 137.83  # m/s, full-order case 1 (CONTEXT.md)
+#: m/s: the undamped full-order critical speed of case 1 as measured (137.8304 m/s;
+#: recorded in the README and Table 2 of docs/reproduction.md)
+UNDAMPED = 137.83
 
 CONFIGS = {
     # Eq. (10) on the first and last fitted modes: exact ratio at both

@@ -1,4 +1,14 @@
-"""Issue 10: the fast full-order path (Newton solves, critical point only)."""
+"""The full-order solver's Newton path and ``critical_only=True``.
+
+The critical point alone equals the sweep's (1e-6) on case 1 and on a damped
+TOML deck, and brackets a genuine crossing; the Arnoldi/Brent procedure and
+the Newton path agree (critical speed 1e-7, eigenvalues 1e-6); a Newton
+``eigen`` solve equals the converged frequency iteration and a ``flutter``
+solve is its neutral point; the sparse pencil and its derivatives match the
+assembled operators and finite differences; overdamped branches are flagged
+and no longer tracked; a model too large for one dense N x N matrix is
+solved without forming one.
+"""
 import json
 import tracemalloc
 

@@ -1,4 +1,4 @@
-"""Property-based solver agreement tests (issue 9).
+"""Property-based solver agreement tests (the properties are listed in docs/testing.md).
 
 Each test draws bounded, realistic examples from :mod:`strategies` and runs a
 check of :mod:`property_checks`.  The number of examples comes from the

@@ -1,4 +1,4 @@
-"""Every property of :mod:`test_properties` can fail (issue 9).
+"""Every property of :mod:`test_properties` can fail.
 
 For each property, a fixed example first passes the check of
 :mod:`property_checks` (the control), and then, with one piece of the

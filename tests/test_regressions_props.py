@@ -1,4 +1,4 @@
-"""Regression tests for bugs found by the property suite (issue 9)."""
+"""Regression tests for bugs the property suite found, each on the example that found it."""
 import warnings
 
 import numpy as np
@@ -51,7 +51,7 @@ def test_closed_form_follows_the_flutter_branch_on_a_wide_deck():
     pc.check_refinement(WIDE, meshes=(8, 16))
 
 
-@pytest.mark.xfail(strict=True, reason="known weakness, reported in issue 9: the Eq. (15) "
+@pytest.mark.xfail(strict=True, reason="known weakness: the Eq. (15) "
                    "correlation of physical eigenvectors mixes metres and radians, so "
                    "full-order mode tracking depends on the length scale")
 def test_full_order_tracking_is_invariant_under_similarity():

@@ -1,4 +1,4 @@
-"""One parametrised harness over every registered solver (issue 9).
+"""One parametrised harness over every registered solver.
 
 Every solver that :func:`available_solvers` knows -- built-in or installed
 under the entry-point group ``flutterbench.solvers`` -- runs case 1 (30

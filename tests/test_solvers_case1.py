@@ -1,4 +1,15 @@
-"""Issue 4: the three frequency-domain solvers on case 1 and on TOML decks."""
+"""The frequency-domain solvers (full-order, multimode, two-mode) on case 1 and a TOML deck.
+
+They agree on case 1's critical speed (0.5 %) and frequency (1 %), with the
+S-T mode fluttering; at zero wind they return the natural frequencies and no
+damping; full-order converges to the continuum closed form with a log-log
+slope steeper than -1.8; a result survives a netCDF round trip; "no flutter"
+is a result, not an error; unknown solvers and options, bad speeds and too
+many modes raise ValueError or TypeError, and the CLI turns them into exit
+code 2 (its ``solve --json`` prints the summary); a frequency iteration cut
+short is flagged as not converged; on a TOML deck, with and without damping,
+the solvers agree and the zero-wind damping is the Rayleigh value.
+"""
 import json
 
 import numpy as np

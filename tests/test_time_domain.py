@@ -1,4 +1,15 @@
-"""Issue 5: the time-domain solver, its integrator and its growth measurement."""
+"""The time-domain solver, its Newmark integrator and its growth measurement.
+
+On case 1 its critical speed matches full-order to 1e-4 and its measured
+eigenvalues the frequency-domain ones (1e-5); below the onset the response
+decays, above it grows; iterating on the response frequency needs no
+eigen-solve and an impulse start gives the same onset; the average-
+acceleration scheme conserves the energy of a free vibration to round-off,
+and the Cayley map undoes its amplitude and period error on a sampled
+oscillator; the envelope and matrix-pencil fits recover known growth rates;
+unresolved settings are refused; records are bounded and stop early on
+growth; results survive netCDF; the figure script draws Figs. 9-11.
+"""
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -13,7 +24,11 @@ from flutterbench.solvers.time.integrators import (AverageAcceleration, continuo
                                               energy)
 from flutterbench.solvers.time.time_domain import midspan_node
 
-FULL_ORDER_CASE1 = 137.83  # m/s, CONTEXT.md (30 elements, lumped, Theodorsen)
+#: m/s: full-order critical speed of case 1 (30 lumped-mass elements, complete
+#: Theodorsen derivatives) as measured, 137.8304 m/s; the README and Table 2 of
+#: docs/reproduction.md record it (the paper's 135.1 m/s is 2 % lower, within what
+#: DATA.md expects of the complete Theodorsen aerodynamics)
+FULL_ORDER_CASE1 = 137.83
 # coarse but resolved settings keep the default suite fast
 FAST = dict(steps_per_period=24, periods=8, skip_periods=1.0)
 
@@ -46,7 +61,7 @@ def test_critical_speed_matches_full_order(td, full_order):
     u_td, u_fo = float(td.critical_wind_speed), float(full_order.critical_wind_speed)
     assert td.attrs["status"] == "flutter" and int(td.critical_mode) == 2
     assert abs(u_fo / FULL_ORDER_CASE1 - 1) < 1e-4
-    assert abs(u_td / u_fo - 1) < 1e-2          # the issue's requirement
+    assert abs(u_td / u_fo - 1) < 1e-2          # the required agreement (1 %)
     assert abs(u_td / u_fo - 1) < 1e-4          # what the measurement actually achieves
     f_td, f_fo = float(td.critical_frequency), float(full_order.critical_frequency)
     assert abs(f_td / f_fo - 1) < 1e-3
