@@ -99,6 +99,7 @@ def test_dead_load_state():
         assert abs(u[top, 0]) < 1e-6
 
 
+@pytest.mark.slow
 def test_reduced_recalibration_reproduces_the_constants():
     """Two of the eight parameters from a perturbed start, the others fixed at
     their calibrated values: the fit must return to the stored constants."""

@@ -169,6 +169,7 @@ def test_newton_equals_converged_frequency_iteration(problem):
     assert abs(at.lam.real) < 1e-8 * abs(at.lam) and abs(at.lam.imag / f.omega - 1) < 1e-8
 
 
+@pytest.mark.slow
 def test_full_order_path_forms_no_dense_matrix(monkeypatch):
     """A model whose N x N complex matrix (> 27 GB) would not fit in memory:
     the critical point is computed with a traced peak far below one N x N

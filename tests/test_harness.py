@@ -37,6 +37,7 @@ def run(tmp_path_factory):
     return out, tables, failures
 
 
+@pytest.mark.slow
 def test_reproduce_writes_tables_results_figures(run):
     out, tables, failures = run
     assert not failures
@@ -58,6 +59,7 @@ def test_reproduce_writes_tables_results_figures(run):
     assert not list(out.rglob("*.part*"))
 
 
+@pytest.mark.slow
 def test_table2_rows_present(run):
     _, tables, _ = run
     t2 = next(t for t in tables if t.key == "table2")

@@ -31,6 +31,7 @@ def test_parts_are_registered():
     assert set(PARTS_HERE) <= set(PARTS)
 
 
+@pytest.mark.slow
 def test_files_and_statuses(run):
     out, tables, failures = run
     assert not failures
@@ -63,6 +64,7 @@ SAVED = {
 }
 
 
+@pytest.mark.slow
 def test_saved_results_are_the_ones_the_tables_report(run):
     """Each file in results/ is the result its table row was computed from:
     the solver and damping its name says, the row's critical speed and
@@ -85,11 +87,13 @@ def test_saved_results_are_the_ones_the_tables_report(run):
             assert np.isfinite(ds.eigenvalue.values).all(), name
 
 
+@pytest.mark.slow
 def test_table3_reproduced_mode_by_mode(run):
     t = run[1]["table3"]
     assert len(t.rows) == 20 and t.statuses() == {"reproduced"}
 
 
+@pytest.mark.slow
 def test_stand_in_rows_name_the_stand_in(run):
     _, tables, _ = run
     dt = tables["dongting_text"]
@@ -106,6 +110,7 @@ def test_stand_in_rows_name_the_stand_in(run):
     assert speeds["Present procedure, 0 deg"] == speeds["Present procedure, 3 deg"]
 
 
+@pytest.mark.slow
 def test_humen_text_rows_compare_with_a_tolerance(run):
     t = run[1]["humen_text"]
     assert t.statuses() <= {"reproduced", "differs"}
@@ -121,6 +126,7 @@ def _theodorsen_table(path, names):
                                   names=names)
 
 
+@pytest.mark.slow
 def test_humen_measured_derivatives_override_one_angle(run, tmp_path):
     """A table with A2*, A3*, H1* only (here: Theodorsen's, sampled) for 0 deg:
     those rows leave the stand-in status and match the stand-in's numbers; the
@@ -143,6 +149,7 @@ def test_humen_measured_derivatives_override_one_angle(run, tmp_path):
     assert any("H1, A2, A3 from" in n for n in t.notes)
 
 
+@pytest.mark.slow
 def test_dongting_measured_derivatives_override(run, tmp_path):
     _, tables, _ = run
     path = _theodorsen_table(tmp_path / "dongting.csv",

@@ -184,6 +184,7 @@ def test_theodorsen_flutter_full_order_and_multimode_agree():
     assert pb.modes.labels[int(fo.critical_mode) - 1] == "S-T"
 
 
+@pytest.mark.slow
 def test_recalibration_reproduces_the_constants():
     """From the assumed start values the calibration returns to CALIBRATED."""
     res = hm.recalibrate()

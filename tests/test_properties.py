@@ -43,6 +43,7 @@ def test_zero_wind_gives_natural_frequencies(solver, spec, derivatives, elements
     pc.check_zero_wind(problem, ds, rtol=s.rtol_frequency)
 
 
+@pytest.mark.slow
 @given(spec=decks(), derivatives=derivative_sets(), elements=st.integers(4, 6),
        damping_form=st.sampled_from(["rayleigh", "modified"]))
 def test_multimode_on_all_modes_equals_full_order(spec, derivatives, elements, damping_form):
@@ -50,11 +51,13 @@ def test_multimode_on_all_modes_equals_full_order(spec, derivatives, elements, d
                        damping_form=damping_form)
 
 
+@pytest.mark.slow
 @given(spec=decks(supports="simply-supported", damping=False))
 def test_solvers_agree_and_converge_to_the_closed_form(spec):
     pc.check_refinement(spec, meshes=(8, 16))
 
 
+@pytest.mark.slow
 @given(spec=decks(), derivatives=derivative_sets(), elements=st.integers(8, 10),
        data=st.data())
 def test_renumbering_changes_nothing(spec, derivatives, elements, data):
@@ -65,6 +68,7 @@ def test_renumbering_changes_nothing(spec, derivatives, elements, data):
     pc.check_renumbering(case, spec.wind_speeds(6, 2.0), np.array(nodes), np.array(dofs))
 
 
+@pytest.mark.slow
 @given(spec=decks(), derivatives=derivative_sets(),
        length=st.floats(0.2, 5.0), frequency=st.floats(0.3, 3.0))
 def test_dimensional_similarity(spec, derivatives, length, frequency):
@@ -80,6 +84,7 @@ def test_conventions_round_trip_and_keep_forces(values, source, target, motion, 
     pc.check_conventions(values, source, target, motion, K, U, B, rho)
 
 
+@pytest.mark.slow
 @given(spec=decks(damping=False), base=perturbed_theodorsen(), convention=convention_names,
        nodes=st.integers(12, 25))
 def test_table_convention_does_not_change_the_solution(spec, base, convention, nodes):
@@ -87,6 +92,7 @@ def test_table_convention_does_not_change_the_solution(spec, base, convention, n
                               spec.wind_speeds(9, 2.0))
 
 
+@pytest.mark.slow
 @given(spec=decks(damping=False), derivatives=derivative_sets(), elements=st.integers(8, 12))
 def test_aerodynamic_work_vanishes_at_the_critical_speed(spec, derivatives, elements):
     problem = build_problem(spec.case(elements, derivatives))

@@ -128,6 +128,7 @@ def all_modes(damping=None, form="rayleigh"):
     pc.check_all_modes(spec.case(4), ALL_SPEEDS, damping_form=form)
 
 
+@pytest.mark.slow
 def test_all_modes_control():
     all_modes()
     all_modes(0.01, "modified")
@@ -144,6 +145,7 @@ def test_all_modes_catches_dropped_modal_coupling(monkeypatch):
     assert_caught(all_modes)
 
 
+@pytest.mark.slow
 def test_all_modes_catches_inconsistent_modified_damping(monkeypatch):
     """The K-search's Eq. (12) term -beta Kae (cubic in w) with half its
     weight, the full-order one unchanged."""
@@ -227,10 +229,12 @@ def renumbering(nodes=NODES, dofs=DOFS):
                          solvers=("multimode", "two-mode"))
 
 
+@pytest.mark.slow
 def test_renumbering_control():
     renumbering()
 
 
+@pytest.mark.slow
 def test_renumbering_catches_node_number_indexing(monkeypatch):
     """Lumped aerodynamic tributary lengths assigned to the deck nodes in
     node-number order instead of deck order."""
@@ -244,6 +248,7 @@ def test_renumbering_catches_node_number_indexing(monkeypatch):
     assert_caught(renumbering, NODES, None)
 
 
+@pytest.mark.slow
 def test_renumbering_catches_dof_order_assumption(monkeypatch):
     """Aerodynamic matrices reduced by picking rows and columns of the
     sorted independent DOFs (right only if T is a sorted selection)."""
