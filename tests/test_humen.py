@@ -8,7 +8,7 @@ from threadpoolctl import threadpool_limits
 from flutterbench.cases import get_case
 from flutterbench.cases import humen as hm
 from flutterbench.cli import main
-from flutterbench.harness.humen import tracked_modes
+from flutterbench.harness.bridges import tracked_modes
 from flutterbench import solve
 from flutterbench.cases import build_problem
 from flutterbench.solvers.frequency.physical import PhysicalBasis
