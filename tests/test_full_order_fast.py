@@ -1,4 +1,14 @@
-"""Issue 10: the fast full-order path (Newton solves, critical point only)."""
+"""The full-order solver's Newton path and ``critical_only=True``.
+
+The critical point alone equals the sweep's (1e-6) on case 1 and on a damped
+TOML deck, and brackets a genuine crossing; the Arnoldi/Brent procedure and
+the Newton path agree (critical speed 1e-7, eigenvalues 1e-6); a Newton
+``eigen`` solve equals the converged frequency iteration and a ``flutter``
+solve is its neutral point; the sparse pencil and its derivatives match the
+assembled operators and finite differences; overdamped branches are flagged
+and no longer tracked; a model too large for one dense N x N matrix is
+solved without forming one.
+"""
 import json
 import tracemalloc
 
@@ -9,35 +19,15 @@ import scipy.sparse as sp
 from flutterbench.cases import case1
 from flutterbench.cases.continuous import continuous_case
 from flutterbench.cli import main
-from flutterbench.results import validate
+from flutterbench.results import solver_options, validate
 from flutterbench import solve
 from flutterbench.cases import build_problem
-from flutterbench.solvers import FlutterProblem
 from flutterbench.solvers.frequency.physical import PhysicalBasis
 from flutterbench.solvers.frequency.newton import newton
 from flutterbench.solvers.frequency.pencil import Pencil
 from flutterbench.solvers.frequency.tracking import IterationOptions, TrackState, iterate_frequency
 
 SPEEDS = np.arange(0.0, 181.0, 20.0)
-
-DECK = """
-name = "toml-deck"
-[deck]
-span = 240.0
-elements = 24
-supports = "simply-supported"
-width = 30.0
-[deck.section]
-EI_vertical = 1.5e12
-EI_lateral = 2.0e13
-GJ = 3.0e11
-mass = 1.6e4
-mass_moment = 2.4e6
-[aero]
-air_density = 1.225
-[damping]
-ratio = 0.005
-"""
 
 
 @pytest.fixture(scope="module")
@@ -64,7 +54,7 @@ def _check_critical_only(ds, ref):
     zeta = ds.damping_ratio.values[:, 0]
     assert zeta[0] > 0 > zeta[2] and abs(zeta[1]) < 1e-12
     assert bool(ds.converged.all())
-    assert json.loads(ds.attrs["solver_options"])["critical_only"] is True
+    assert solver_options(ds, "critical_only") is True
 
 
 def test_critical_only_equals_sweep_case1(problem, sweep_result):
@@ -73,10 +63,8 @@ def test_critical_only_equals_sweep_case1(problem, sweep_result):
     assert ds.mode_label.item() == "S-T"
 
 
-def test_critical_only_equals_sweep_damped_deck(tmp_path):
-    path = tmp_path / "deck.toml"
-    path.write_text(DECK)
-    problem = build_problem(str(path))
+def test_critical_only_equals_sweep_damped_deck(deck_file):
+    problem = build_problem(str(deck_file(damping=0.005)))
     assert problem.damping is not None
     speeds = np.linspace(0, 250, 11)
     ref = solve(problem, "full-order", wind_speeds=speeds)
@@ -181,6 +169,7 @@ def test_newton_equals_converged_frequency_iteration(problem):
     assert abs(at.lam.real) < 1e-8 * abs(at.lam) and abs(at.lam.imag / f.omega - 1) < 1e-8
 
 
+@pytest.mark.slow
 def test_full_order_path_forms_no_dense_matrix(monkeypatch):
     """A model whose N x N complex matrix (> 27 GB) would not fit in memory:
     the critical point is computed with a traced peak far below one N x N

@@ -31,6 +31,7 @@ def test_parts_are_registered():
     assert set(PARTS_HERE) <= set(PARTS)
 
 
+@pytest.mark.slow
 def test_files_and_statuses(run):
     out, tables, failures = run
     assert not failures
@@ -44,21 +45,55 @@ def test_files_and_statuses(run):
                 "fig22_humen_eigenvalues_theodorsen", "fig23_humen_eigenvalues_0deg",
                 "fig24_humen_eigenvalues_3deg"):
         assert (out / "figures" / f"{fig}.png").stat().st_size > 10_000, fig
-    for name in ("humen_theodorsen_undamped_full-order", "humen_theodorsen_damped_multimode",
-                 "humen_table4_3deg_full-order", "dongting_undamped_full-order",
-                 "dongting_damped_multimode"):
-        ds = load_result(out / "results" / f"{name}.nc")
-        assert "correlation" in ds or "multimode" in name
     report = (out / "REPORT.md").read_text()
     assert "Table 3" in report and "Table 4" in report
     assert not list(out.rglob("*.part*"))
 
 
+#: saved result -> (table, row item, solver, modal damping ratio of its problem)
+SAVED = {
+    "humen_theodorsen_undamped_full-order":
+        ("humen_text", "Present procedure (full-order), no damping", "full-order", 0.0),
+    "humen_theodorsen_damped_multimode":
+        ("humen_text", "M-S method (multimode), 0.5 % damping", "multimode", 0.005),
+    "humen_table4_3deg_full-order": ("table4", "Present procedure, 3 deg", "full-order", 0.005),
+    "dongting_undamped_full-order":
+        ("dongting_text", "Present procedure (full-order), no damping", "full-order", 0.0),
+    "dongting_damped_multimode":
+        ("dongting_text", "M-S method (multimode), 0.5 % damping", "multimode", 0.005),
+}
+
+
+@pytest.mark.slow
+def test_saved_results_are_the_ones_the_tables_report(run):
+    """Each file in results/ is the result its table row was computed from:
+    the solver and damping its name says, the row's critical speed and
+    frequency, and the solver's own content (full-order: the Eq. (15)
+    correlation of its tracked mode; multimode: every mode of its modal
+    basis, 1 to n, at every speed)."""
+    out, tables, _ = run
+    for name, (key, item, solver, ratio) in SAVED.items():
+        ds = load_result(out / "results" / f"{name}.nc")
+        assert ds.attrs["solver"] == solver, name
+        assert ds.attrs["problem_damping_ratio"] == ratio, name
+        row = {r.quantity: r.ours for r in tables[key].rows if r.item == item}
+        assert float(ds.critical_wind_speed) == pytest.approx(row["flutter speed"], rel=1e-12)
+        assert float(ds.critical_frequency) == pytest.approx(row["flutter frequency"], rel=1e-12)
+        if solver == "full-order":
+            assert np.isfinite(ds.correlation.values).all(), name
+        else:
+            n = ds.sizes["mode"]
+            assert n >= 10 and list(ds.mode.values) == list(range(1, n + 1)), name
+            assert np.isfinite(ds.eigenvalue.values).all(), name
+
+
+@pytest.mark.slow
 def test_table3_reproduced_mode_by_mode(run):
     t = run[1]["table3"]
     assert len(t.rows) == 20 and t.statuses() == {"reproduced"}
 
 
+@pytest.mark.slow
 def test_stand_in_rows_name_the_stand_in(run):
     _, tables, _ = run
     dt = tables["dongting_text"]
@@ -75,6 +110,7 @@ def test_stand_in_rows_name_the_stand_in(run):
     assert speeds["Present procedure, 0 deg"] == speeds["Present procedure, 3 deg"]
 
 
+@pytest.mark.slow
 def test_humen_text_rows_compare_with_a_tolerance(run):
     t = run[1]["humen_text"]
     assert t.statuses() <= {"reproduced", "differs"}
@@ -90,6 +126,7 @@ def _theodorsen_table(path, names):
                                   names=names)
 
 
+@pytest.mark.slow
 def test_humen_measured_derivatives_override_one_angle(run, tmp_path):
     """A table with A2*, A3*, H1* only (here: Theodorsen's, sampled) for 0 deg:
     those rows leave the stand-in status and match the stand-in's numbers; the
@@ -112,6 +149,7 @@ def test_humen_measured_derivatives_override_one_angle(run, tmp_path):
     assert any("H1, A2, A3 from" in n for n in t.notes)
 
 
+@pytest.mark.slow
 def test_dongting_measured_derivatives_override(run, tmp_path):
     _, tables, _ = run
     path = _theodorsen_table(tmp_path / "dongting.csv",

@@ -8,10 +8,9 @@ from threadpoolctl import threadpool_limits
 from flutterbench.cases import get_case
 from flutterbench.cases import humen as hm
 from flutterbench.cli import main
-from flutterbench.harness.humen import tracked_modes
+from flutterbench.harness.bridges import tracked_modes
 from flutterbench import solve
 from flutterbench.cases import build_problem
-from flutterbench.solvers import FlutterProblem
 from flutterbench.solvers.frequency.physical import PhysicalBasis
 from flutterbench.solvers.frequency.tracking import IterationOptions, TrackState, advance
 
@@ -185,6 +184,7 @@ def test_theodorsen_flutter_full_order_and_multimode_agree():
     assert pb.modes.labels[int(fo.critical_mode) - 1] == "S-T"
 
 
+@pytest.mark.slow
 def test_recalibration_reproduces_the_constants():
     """From the assumed start values the calibration returns to CALIBRATED."""
     res = hm.recalibrate()

@@ -39,12 +39,10 @@ The calibrated values are stored in :data:`CALIBRATED`.  To regenerate them::
 """
 from __future__ import annotations
 
-from dataclasses import replace
-
-from ..structure.calibration import Parameter, Target, calibrate, calibration_main, evaluate
+from ..structure.calibration import Parameter, Target
+from ._calibrated import Reconstruction
 from .case import Case
-from .suspension import (SuspensionLayout, SuspensionModel, SuspensionProperties,
-                         suspension_bridge)
+from .suspension import SuspensionLayout, SuspensionProperties, suspension_bridge
 
 # --- published (Hua et al. 2007, section 4.3; DATA.md) ----------------------
 MAIN_SPAN = 888.0                 # m
@@ -177,16 +175,21 @@ DESCRIPTION = ("Hua et al. (2007) 4.3: Humen suspension bridge, 888 m main span,
                "reconstructed fishbone model calibrated to its fundamental frequencies")
 
 
-def humen_properties(values=None) -> SuspensionProperties:
-    """The assumed properties updated with ``values`` (default: CALIBRATED)."""
-    return ASSUMED.updated(**(CALIBRATED if values is None else dict(values)))
+_RECONSTRUCTION = Reconstruction(
+    name="humen", generator=suspension_bridge, layout=LAYOUT, assumed=ASSUMED,
+    calibrated=CALIBRATED, parameters=PARAMETERS, targets=TARGETS, options=CALIBRATION_OPTIONS,
+    description=DESCRIPTION, assumptions=ASSUMPTIONS)
 
 
-def humen_model(values=None, layout: SuspensionLayout = LAYOUT) -> SuspensionModel:
-    """The bridge in its dead-load state for parameter ``values``
-    (default: the calibrated ones; missing names keep their assumed values)."""
-    return suspension_bridge(layout, humen_properties(values), name="humen",
-                             description=DESCRIPTION, assumptions=ASSUMPTIONS)
+#: ``humen_properties(values=None)``: the assumed properties updated with
+#: ``values`` (default: CALIBRATED), a :class:`SuspensionProperties`.
+humen_properties = _RECONSTRUCTION.properties
+
+#: ``humen_model(values=None, layout=LAYOUT)``: the bridge in its dead-load
+#: state for parameter ``values`` (default: the calibrated ones; missing
+#: names keep their assumed values), a
+#: :class:`~flutterbench.cases.suspension.SuspensionModel`.
+humen_model = _RECONSTRUCTION.model
 
 
 STAND_IN = ("flutter derivatives: Theodorsen closed form. For the paper's first analysis "
@@ -201,34 +204,23 @@ def humen(values=None, damping_ratio=None) -> Case:
     ``damping_ratio`` (default None: undamped, as the paper's first analysis);
     Table 4 uses 0.005 (:data:`DAMPING_RATIO`).
     """
-    st = humen_model(values).structure
-    assumptions = ASSUMPTIONS + (STAND_IN,)
-    st = replace(st, assumptions=assumptions)
-    return Case(name="humen", structure=st, air_density=AIR_DENSITY, derivatives="theodorsen",
-                damping_ratio=damping_ratio, description=DESCRIPTION, assumptions=assumptions,
-                mass_kind="lumped")
+    return _RECONSTRUCTION.case(values, air_density=AIR_DENSITY, stand_in=STAND_IN,
+                                damping_ratio=damping_ratio)
 
 
-def _factory(values):
-    return humen_model(values).structure
+#: Re-run the calibration that produced :data:`CALIBRATED` (see
+#: :meth:`~flutterbench.cases._calibrated.Reconstruction.recalibrate`).
+recalibrate = _RECONSTRUCTION.recalibrate
 
-
-def recalibrate(parameters=PARAMETERS, targets=TARGETS, **options):
-    """Re-run the calibration that produced :data:`CALIBRATED`."""
-    opts = dict(CALIBRATION_OPTIONS)
-    opts.update(options)
-    return calibrate(_factory, parameters, targets, **opts)
-
-
-def compare(values=None, n_modes: int = 20):
-    """The targets against the model at ``values`` (default: CALIBRATED)."""
-    vals = dict(CALIBRATED if values is None else values)
-    return evaluate(_factory, PARAMETERS, TARGETS, values=vals, n_modes=n_modes,
-                    pairing=CALIBRATION_OPTIONS["pairing"])
+#: The targets against the model at ``values`` (default: CALIBRATED), see
+#: :meth:`~flutterbench.cases._calibrated.Reconstruction.compare`.
+compare = _RECONSTRUCTION.compare
 
 
 def _main(argv=None):
-    return calibration_main("python3 -m flutterbench.cases.humen", "Humen Bridge: compare with the target frequencies or regenerate the calibration", compare, recalibrate, PARAMETERS, argv)
+    return _RECONSTRUCTION.main("python3 -m flutterbench.cases.humen",
+                                "Humen Bridge: compare with the target frequencies or "
+                                "regenerate the calibration", argv)
 
 
 if __name__ == "__main__":  # pragma: no cover
