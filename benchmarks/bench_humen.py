@@ -28,7 +28,7 @@ from flutterbench.cases import get_case  # noqa: E402
 from flutterbench.harness.humen import tracked_modes  # noqa: E402
 from flutterbench import solve  # noqa: E402
 from flutterbench.cases import build_problem  # noqa: E402
-from flutterbench.results import solver_options  # noqa: E402
+from flutterbench.results import work_count  # noqa: E402
 from flutterbench.structure import assemble, natural_modes  # noqa: E402
 
 
@@ -65,7 +65,7 @@ def main(argv=None):
     t0 = time.perf_counter()
     fo = solve(pb, "full-order", wind_speeds=U, modes=modes)
     t_fo = time.perf_counter() - t0
-    n = solver_options(fo, "eigen_solves")
+    n = work_count(fo, "eigen_solves")
     print(f"full-order, undamped, {len(U)} speeds, modes {modes}: {t_fo:.1f} s, {n} "
           f"eigen-solves ({1e3 * t_fo / n:.1f} ms each); U_cr = "
           f"{float(fo.critical_wind_speed):.3f} m/s, f_cr = {float(fo.critical_frequency):.4f} "

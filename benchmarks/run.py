@@ -82,7 +82,7 @@ def _worker(size, repeats, quick):
     from flutterbench.solvers.estimates import default_wind_speeds
     from flutterbench.solvers.frequency.newton import newton
     from flutterbench.problem import FlutterProblem, make_damping
-    from flutterbench.results import solver_options
+    from flutterbench.results import work_count
     from flutterbench.structure import assemble, natural_modes
 
     warnings.simplefilter("ignore", RuntimeWarning)
@@ -113,7 +113,7 @@ def _worker(size, repeats, quick):
     r["t_fo_crit"], ds = median_time(lambda: fo.run(problem, critical_only=True), repeats)
     r["t_fo_crit_incl_modes"], _ = median_time(
         lambda: fo.run(problem_with(natural_modes(system, 10)), critical_only=True), repeats)
-    r["fo_crit_lus"] = solver_options(ds, "factorizations")
+    r["fo_crit_lus"] = work_count(ds, "factorizations")
     r["U_fast"], r["f_fast"] = float(ds.critical_wind_speed), float(ds.critical_frequency)
     r["mode_fast"] = int(ds.critical_mode)
     r["fo_crit_method"] = ds.attrs.get("critical_method", "")
@@ -153,7 +153,7 @@ def _worker(size, repeats, quick):
     sw = fo.run(problem, wind_speeds=np.linspace(speeds[0], speeds[-1], SWEEP_SPEEDS))
     r["t_fo_sweep"] = time.perf_counter() - t
     r["U_sweep"] = float(sw.critical_wind_speed)
-    r["sweep_lus"] = solver_options(sw, "factorizations")
+    r["sweep_lus"] = work_count(sw, "factorizations")
     log(f"{size}: sweep {r['U_sweep']:.6f} m/s in {r['t_fo_sweep']:.1f} s")
     if size <= PLAIN_MAX:
         t = time.perf_counter()

@@ -6,7 +6,7 @@ import sys
 
 import numpy as np
 
-from .cli import UsageError, command
+from .cli import UsageError, _positive_int, command
 
 
 def parse_speeds(text):
@@ -23,19 +23,22 @@ def parse_speeds(text):
 
 
 def _modes_option(solver, text):
+    """``--modes N`` (the first N natural modes) or ``--modes 2,5,12`` (those
+    1-based natural modes; the pair V,T for two-mode)."""
     if text is None:
         return None
     try:
         vals = [int(v) for v in text.split(",")]
     except ValueError:
-        raise UsageError(f"--modes must be an integer (or V,T for two-mode), got {text!r}") from None
+        raise UsageError(f"--modes must be a number N or a list of mode numbers such as "
+                         f"2,5,12, got {text!r}") from None
+    if any(v < 1 for v in vals):
+        raise UsageError(f"--modes: mode numbers start at 1, got {text!r}")
     if solver == "two-mode":
         if len(vals) != 2:
             raise UsageError("for two-mode, --modes takes the pair V,T of 1-based mode numbers")
         return tuple(vals)
-    if len(vals) != 1 or vals[0] < 1:
-        raise UsageError(f"--modes must be a positive integer, got {text!r}")
-    return vals[0]
+    return vals[0] if len(vals) == 1 and "," not in text else vals
 
 
 @command("solvers", "list the registered flutter solvers")
@@ -63,8 +66,15 @@ def _solve(p):
     p.add_argument("--solver", default="full-order", help="solver name (see 'solvers')")
     p.add_argument("--speeds", help="wind speeds START:STOP:STEP in m/s (default: 0 to "
                    "1.5 x the larger of the Selberg and Van der Put estimates, 61 speeds)")
-    p.add_argument("--modes", help="modes tracked (full-order) or in the basis (multimode); "
-                   "V,T for two-mode")
+    p.add_argument("--modes", help="N (the first N natural modes) or a list such as 2,5,12: "
+                   "the modes tracked (full-order, time-domain) or the basis (multimode); "
+                   "V,T for two-mode (default: chosen by the solver from the flutter band)")
+    p.add_argument("--natural-modes", type=_positive_int, metavar="N",
+                   help="natural modes computed (default: the flutter band, every mode up to "
+                        "2.5 x the first torsional deck mode, at least 10)")
+    p.add_argument("--no-certificate", action="store_true",
+                   help="skip the check that no branch of an enlarged modal basis flutters "
+                        "lower")
     p.add_argument("--damping", type=float, default=None,
                    help="modal damping ratio (overrides the case's; 0 for none)")
     p.add_argument("--damping-form", choices=("rayleigh", "modified"), default="rayleigh",
@@ -101,13 +111,29 @@ def _solve(p):
             except ValueError:
                 raise UsageError(f"--damping-modes must be comma-separated mode numbers, "
                                  f"got {args.damping_modes!r}") from None
-        n_nat = max(10, modes if isinstance(modes, int) else max(modes or (0,)),
-                    max(damping_modes or (0,)))
-        problem = build_problem(
-            args.case, n_modes=n_nat, formulation=args.formulation,
-            derivatives=args.derivatives, damping_ratio=damping,
-            damping_fit=args.damping_fit, damping_form=args.damping_form,
-            damping_modes=damping_modes)
+        need = max(modes if isinstance(modes, int) else max(modes or (0,)),
+                   max(damping_modes or (0,)))
+        n_nat = args.natural_modes
+
+        def build(n):
+            return build_problem(
+                args.case, n_modes=n, formulation=args.formulation,
+                derivatives=args.derivatives, damping_ratio=damping,
+                damping_fit=args.damping_fit, damping_form=args.damping_form,
+                damping_modes=damping_modes)
+
+        problem = None
+        if n_nat is None:
+            try:
+                problem = build(None)
+            except ValueError:
+                if not need:
+                    raise
+            if problem is not None and need > problem.modes.n_modes:
+                problem = None          # the options name modes beyond the band
+            n_nat = need if problem is None else None
+        if problem is None:
+            problem = build(n_nat)
         opts = {}
         if args.speeds:
             opts["wind_speeds"] = parse_speeds(args.speeds)
@@ -115,8 +141,9 @@ def _solve(p):
             opts["modes"] = modes
         if args.critical_only:
             opts["critical_only"] = True
-        if "progress" in solver.option_names():
-            opts["progress"] = not (args.no_progress or args.json)
+        if args.no_certificate:
+            opts["certify"] = False
+        opts["progress"] = not (args.no_progress or args.json)
         ds = solver.run(problem, **opts)
         if args.output:
             save_result(ds, args.output)
@@ -133,6 +160,13 @@ def _solve(p):
                   f"({s['critical_mode_label']}), U/(fB) = {s['critical_reduced_velocity']:.3f}")
         else:
             print(f"no flutter: {s['reason']}")
+        if s["status"] == "flutter" and s.get("status_reason"):
+            print(f"note: {s['status_reason']}")
+        print(f"modes: {ds.attrs.get('modes_selected', '')} ({ds.attrs.get('modes_rule', '')})")
+        print(f"certificate: {ds.attrs.get('certificate_outcome', 'not run')}"
+              + (f" [basis: {ds.attrs['certificate_basis']}; speeds "
+                 f"{ds.attrs['certificate_speed_range']}]" if "certificate_basis" in ds.attrs
+                 else ""))
         if not s["converged"]:
             print("warning: some (speed, mode) points have no converged solution "
                   "(see the result's 'converged' variable)")

@@ -471,3 +471,27 @@ def check_work(problem, speeds, *, rtol=1e-3, away=(0.97, 1.03)):
         f"aerodynamic work per cycle at U_cr = {U:.6g} m/s: {W0:.3g}, vs {scale:.3g} at "
         f"{away} U_cr")
     return U, W0, out
+
+
+# --------------------------------------------------------------------------
+# the lowest flutter with default options
+
+
+def solve_with_defaults(case, solver, **options):
+    """``solver`` on ``case`` with the framework's defaults (the problem's
+    natural modes, the solver's modes and speeds, the certificate); a
+    ``" --critical-only"`` suffix selects ``critical_only=True``."""
+    name, _, flag = solver.partition(" --")
+    if flag:
+        options["critical_only"] = True
+    options = {k: v for k, v in options.items() if v is not None}
+    return solve(build_problem(case), name, **options)
+
+
+def check_lowest(ds, U, f, rtol, what=""):
+    """The result reports the flutter at (U m/s, f Hz) to ``rtol``."""
+    what = what or ds.attrs["solver"]
+    assert ds.attrs["status"] == "flutter", f"{what}: no flutter ({ds.attrs['status_reason']})"
+    u, fr = float(ds.critical_wind_speed), float(ds.critical_frequency)
+    assert _rel(u, U) <= rtol, f"{what}: critical speed {u:.6g} m/s, lowest flutter {U:.6g}"
+    assert _rel(fr, f) <= 10 * rtol, f"{what}: flutter frequency {fr:.6g} Hz, expected {f:.6g}"

@@ -130,6 +130,30 @@ class DeckSpec:
         """First simply supported torsional frequency (continuum), rad/s."""
         return (np.pi / self.span) * np.sqrt(self.GJ / self.mass_moment)
 
+    def lowest_flutter(self, harmonics=(1, 2, 3)):
+        """The lowest flutter of the simply supported continuum beam: on a
+        uniform simply supported deck the harmonics ``sin(n pi x / L)`` of
+        bending and torsion decouple exactly (their coupling integrals vanish
+        for different n), so the deck's flutter is the lowest of the two-mode
+        closed forms of each harmonic n.
+
+        Returns
+        -------
+        (wind_speed m/s, frequency Hz, n)
+        """
+        from flutterbench.solvers.frequency.two_mode import uniform_beam_closed_form
+        if self.supports != "simply-supported" or self.damping_ratio:
+            raise ValueError("the harmonic reference needs an undamped simply supported deck")
+        best = (np.inf, np.nan, 0)
+        for n in harmonics:
+            r = uniform_beam_closed_form(self.span, self.width, self.EI_vertical, self.GJ,
+                                         self.mass, self.mass_moment, self.air_density,
+                                         wind_speeds=(0.0, 50.0 * self.width *
+                                                      self.omega_torsion), n=n)
+            if r["wind_speed"] < best[0]:
+                best = (r["wind_speed"], r["frequency"], n)
+        return best
+
     def wind_speeds(self, n=5, top=2.0):
         """``n`` speeds from 0 to ``top`` x Selberg's estimate (continuum
         frequencies), a sweep that brackets the flutter of Theodorsen-like decks."""
@@ -174,6 +198,53 @@ def decks(draw, supports=None, damping=None):
         damping = draw(st.booleans())
     ratio = draw(_floats(0.002, 0.02)) if damping else None
     return DeckSpec(span, width, mass, mass_moment, EI_v, EI_l, GJ, EA, sup, rho, ratio)
+
+
+@st.composite
+def harmonic_decks(draw):
+    """Undamped simply supported decks whose critical pair may be the second
+    harmonic: f_T1 / f_V1 in [1.95, 2.3] (so that f_T2 / f_V2 = f_T1 / 2 f_V1
+    is near 1), heavy sections (mass ratio m/(rho B^2) 20-40, r/B 0.3-0.45),
+    first vertical frequency 0.1-0.4 Hz, span 300-1000 m, span/width 8-25."""
+    span = draw(_floats(300.0, 1000.0, 3))
+    width = span / draw(_floats(8.0, 25.0, 3))
+    rho = 1.225
+    mass = draw(_floats(20.0, 40.0, 3)) * rho * width**2
+    mass_moment = mass * (draw(_floats(0.3, 0.45, 3)) * width) ** 2
+    w_h = 2 * np.pi * draw(_floats(0.1, 0.4, 3))
+    w_a = w_h * draw(_floats(1.95, 2.3, 3))
+    L = span
+    EI_v = mass * w_h**2 * (L / np.pi) ** 4
+    EI_l = 8.0 * EI_v
+    GJ = mass_moment * w_a**2 * (L / np.pi) ** 2
+    EA = mass * (10 * w_a) ** 2 * (L / np.pi) ** 2
+    return DeckSpec(span, width, mass, mass_moment, EI_v, EI_l, GJ, EA, "simply-supported",
+                    rho, None)
+
+
+#: a deck of :func:`harmonic_decks` on which the second harmonic pair (A-V,
+#: A-T) flutters first: 127.2 m/s against 134.4 m/s for the fundamental pair
+#: (continuum closed forms)
+SECOND_HARMONIC_DECK = DeckSpec(
+    span=600.0, width=30.0, mass=30 * 1.225 * 30.0**2, mass_moment=30 * 1.225 * 30.0**2 * 10.5**2,
+    EI_vertical=30 * 1.225 * 30.0**2 * (2 * np.pi * 0.2) ** 2 * (600 / np.pi) ** 4,
+    EI_lateral=8 * 30 * 1.225 * 30.0**2 * (2 * np.pi * 0.2) ** 2 * (600 / np.pi) ** 4,
+    GJ=30 * 1.225 * 30.0**2 * 10.5**2 * (2.1 * 2 * np.pi * 0.2) ** 2 * (600 / np.pi) ** 2,
+    EA=30 * 1.225 * 30.0**2 * (21 * 2 * np.pi * 0.2) ** 2 * (600 / np.pi) ** 2,
+    air_density=1.225)
+
+
+def hump_derivatives(amplitude=0.137, center=4.0, width=0.6):
+    """Theodorsen's derivatives with a smooth bump added to A2* around the
+    reduced velocity ``center`` (U/(fB)): on case 1 (30 elements) its
+    torsional mode is then unstable only in a narrow window of speed near
+    74 m/s (a "hump" mode), well below its coupled flutter at 137.8 m/s."""
+    from flutterbench.aero import TabulatedDerivatives as Table
+    ur = np.geomspace(0.3, 60.0, 400)
+    v = TheodorsenDerivatives()(2 * np.pi / ur)
+    v[conventions.DERIVATIVE_NAMES.index("A2")] += amplitude * np.exp(
+        -((ur - center) / width) ** 2)
+    return Table(ur, v, "full-width", out_of_range="clamp", name="theodorsen+A2 hump")
 
 
 # --------------------------------------------------------------------------

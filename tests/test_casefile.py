@@ -4,7 +4,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from flutterbench.cases import CaseFileError, get_case, load_case_file
+from flutterbench.cases import get_case, load_case_file
 from flutterbench.structure import assemble, natural_modes
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"

@@ -26,7 +26,7 @@ from flutterbench import problem as problem_mod
 from flutterbench import solve
 from flutterbench.cases import build_problem
 from flutterbench.solvers import FlutterProblem
-from flutterbench.solvers.frequency import ksearch, modal, physical, tracking, two_mode
+from flutterbench.solvers.frequency import ksearch, physical, tracking, two_mode
 from flutterbench.structure import AssembledSystem, assemble
 from strategies import DeckSpec, PerturbedTheodorsen
 

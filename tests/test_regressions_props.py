@@ -51,16 +51,15 @@ def test_closed_form_follows_the_flutter_branch_on_a_wide_deck():
     pc.check_refinement(WIDE, meshes=(8, 16))
 
 
-@pytest.mark.xfail(strict=True, reason="known weakness: the Eq. (15) "
-                   "correlation of physical eigenvectors mixes metres and radians, so "
-                   "full-order mode tracking depends on the length scale")
 def test_full_order_tracking_is_invariant_under_similarity():
     """Lengths x 3.68, frequencies x 2.36 (mass ratio, radius of gyration and
     frequency ratios kept): the correlations full-order reports must not
     change, whatever the units.  On this deck (near-degenerate S-L/S-T pair
-    with lateral-torsional derivatives) the tracked torsional mode took
-    another branch at the larger scale and full-order missed the flutter
-    that multimode finds at both scales."""
+    with lateral-torsional derivatives) the plain Eq. (15) correlation of
+    physical eigenvectors, which mixes metres and radians, let the tracked
+    torsional mode take another branch at the larger scale, and full-order
+    missed the flutter that multimode finds at both scales.  The
+    mass-weighted correlation compares kinetic energies and is unit-free."""
     spec = DeckSpec(span=947.0452657484332, width=58.99076038736283, mass=43429.27444226912,
                     mass_moment=12301964.975518825, EI_vertical=2654680418966295.0,
                     EI_lateral=3407017903309196.5, GJ=29565852470718.12,
@@ -72,11 +71,13 @@ def test_full_order_tracking_is_invariant_under_similarity():
     d = TabulatedDerivatives.sample(base, np.geomspace(0.5, 60, 16), "paper")
     s, phi = 3.684315041729221, 2.3551843179337806
     speeds = spec.wind_speeds(9, 2.5)
-    corr = []
+    corr, crit = [], []
     for sp_, U in ((spec, speeds), (spec.scaled(s, phi), speeds * s * phi)):
         problem = build_problem(sp_.case(8, d))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
             ds = solve(problem, "full-order", wind_speeds=U, modes=[3])
         corr.append(ds.correlation.values[:3, 0])
+        crit.append(float(ds.critical_wind_speed))
     np.testing.assert_allclose(corr[1], corr[0], rtol=1e-6)
+    assert np.isfinite(crit[0]) and abs(crit[1] / (crit[0] * s * phi) - 1) < 1e-6

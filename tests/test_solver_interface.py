@@ -33,7 +33,8 @@ from flutterbench.cli import main
 from flutterbench.results import load_result, save_result, solver_options, validate
 from flutterbench.solvers import (ENTRY_POINT_GROUP, Solver, available_solvers,
                                   get_solver)
-from flutterbench.solvers import base as solver_base
+from flutterbench.solvers import refresh_plugins
+from flutterbench.solvers import registry as solver_registry
 from flutterbench.solvers.frequency.two_mode import uniform_beam_closed_form
 
 SPEEDS = np.arange(0.0, 181.0, 20.0)
@@ -181,10 +182,10 @@ def fake_plugins(monkeypatch):
             return real(**kw)
 
         monkeypatch.setattr(md, "entry_points", fake)
-        monkeypatch.setattr(solver_base, "entry_points", fake, raising=False)
-        solver_base._plugins.cache_clear()
+        monkeypatch.setattr(solver_registry, "entry_points", fake, raising=False)
+        refresh_plugins()
     yield install
-    solver_base._plugins.cache_clear()
+    refresh_plugins()
 
 
 def test_broken_plugins_warn_and_do_not_crash(fake_plugins, capsys):
@@ -199,7 +200,8 @@ def test_broken_plugins_warn_and_do_not_crash(fake_plugins, capsys):
     assert "'not-a-solver' failed to load" in messages and "not a Solver subclass" in messages
     assert "no-module" not in solvers and "not-a-solver" not in solvers
     assert solvers["fake-ok"].name == "two-mode"
-    # a plugin never shadows a built-in
+    # a plugin named like a built-in warns and never shadows it
+    assert "'two-mode'" in messages and "name of a built-in solver" in messages
     assert solvers["two-mode"].__name__ == "TwoModeSolver"
     with pytest.raises(ValueError, match="valid solvers: .*full-order"):
         get_solver("no-module")

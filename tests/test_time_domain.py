@@ -15,7 +15,7 @@ import pytest
 import scipy.sparse as sp
 
 from flutterbench.cases import case1
-from flutterbench.results import load_result, save_result, solver_options
+from flutterbench.results import load_result, save_result, work_count
 from flutterbench import solve
 from flutterbench.cases import build_problem
 from flutterbench.solvers import available_solvers, get_solver
@@ -104,7 +104,7 @@ def test_decay_below_growth_above(problem, measure, rtol):
 def test_response_frequency_iteration_needs_no_eigensolver(problem, td):
     ds = solve(problem, "time-domain", wind_speeds=[0.0, 120.0, 150.0], modes=[2],
                frequency="response", **FAST)
-    assert solver_options(ds, "eigen_solves") == 0
+    assert work_count(ds, "eigen_solves") == 0
     assert np.isnan(ds.frequency_domain_eigenvalue.values).all()
     assert abs(float(ds.critical_wind_speed) / float(td.critical_wind_speed) - 1) < 1e-4
     assert abs(float(ds.critical_frequency) / float(td.critical_frequency) - 1) < 1e-4

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..aero import DERIVATIVE_NAMES
 from ..api import solve
-from ..results import solver_options
+from ..results import work_count
 
 _CACHE: dict = {}
 
@@ -88,7 +88,7 @@ def flutter_mode_correlation(ds):
 
 def eigen_solves(ds) -> int:
     """Eigen-solves a full-order result records (0 if it records none)."""
-    return int(solver_options(ds, "eigen_solves", default=0))
+    return int(work_count(ds, "eigen_solves"))
 
 
 def add_flutter_rows(table, item, ds, wind_speed, frequency, tolerance, **row):

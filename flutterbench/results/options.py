@@ -1,9 +1,10 @@
-"""The solver options a result records.
+"""The solver options a result records, and the work it counted.
 
 :func:`~flutterbench.results.schema.make_result` stores a solver's options
-(and counters such as ``eigen_solves``) as JSON in the ``solver_options``
+(every option, defaults included) as JSON in the ``solver_options``
 attribute, since netCDF attributes hold no dicts; :func:`solver_options`
-reads them back.
+reads them back.  The work a solver did (eigen-solves, factorisations) is
+recorded as ``count_<name>`` attributes; :func:`work_count` reads one.
 """
 from __future__ import annotations
 
@@ -34,11 +35,11 @@ def solver_options(ds, name=None, default=None):
     Examples
     --------
     >>> import xarray as xr
-    >>> ds = xr.Dataset(attrs={"solver_options": '{"eigen_solves": 12, "tol": 1e-08}'})
+    >>> ds = xr.Dataset(attrs={"solver_options": '{"max_iter": 50, "tol": 1e-08}'})
     >>> solver_options(ds)
-    {'eigen_solves': 12, 'tol': 1e-08}
-    >>> solver_options(ds, "eigen_solves"), solver_options(ds, "n_k", default=0)
-    (12, 0)
+    {'max_iter': 50, 'tol': 1e-08}
+    >>> solver_options(ds, "tol"), solver_options(ds, "n_k", default=0)
+    (1e-08, 0)
     """
     text = ds.attrs.get("solver_options", "{}")
     try:
@@ -50,4 +51,15 @@ def solver_options(ds, name=None, default=None):
     return opts if name is None else opts.get(name, default)
 
 
-__all__ = ["solver_options"]
+def work_count(ds, name, default=0):
+    """A solver's counter (attribute ``count_<name>``, e.g. ``eigen_solves``,
+    ``factorizations``), or ``default`` when the result has none.
+
+    >>> import xarray as xr
+    >>> work_count(xr.Dataset(attrs={"count_eigen_solves": 7}), "eigen_solves")
+    7
+    """
+    return ds.attrs.get(f"count_{name}", default)
+
+
+__all__ = ["solver_options", "work_count"]

@@ -189,6 +189,10 @@ def summary(ds: xr.Dataset) -> dict:
         out["critical_reduced_velocity"] = float(ds.critical_reduced_velocity)
     else:
         out["reason"] = ds.attrs.get("status_reason", "")
+    out["status_reason"] = ds.attrs.get("status_reason", "")
+    for key in ("modes_selected", "modes_rule", "certificate_status", "certificate_outcome"):
+        if key in ds.attrs:
+            out[key] = ds.attrs[key]
     out["converged"] = bool(ds.converged.all())
     out["wind_speed_range"] = [float(ds.wind_speed.min()), float(ds.wind_speed.max())]
     return out

@@ -85,7 +85,7 @@ def choice(name, value, choices):
     """
     if isinstance(value, str) and value in choices:
         return value
-    raise ValueError(f"{name} must be one of {', '.join(map(repr, choices))}, got {value!r}")
+    raise ValueError(f"{name} must be one of {', '.join(choices)}, got {value!r}")
 
 
 def number(name, value, low=None, *, strict=False, integer=False, why=""):

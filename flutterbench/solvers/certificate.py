@@ -40,7 +40,7 @@ MARGIN = 0.01
 #: the certificate uses at least this many times the modes the solver used
 ENLARGE = 1.5
 #: K grid of the certificate's K-search
-N_K = 200
+N_K = 150
 
 
 @dataclass(frozen=True)
@@ -163,12 +163,21 @@ def certificate_modes(problem, n_used):
 
 
 def certify(problem, wind_speeds, critical, n_used) -> Certificate:
-    """Check that no branch of the enlarged basis flutters below ``critical``."""
+    """Check that no branch of the enlarged basis flutters below ``critical``.
+
+    The branches' onsets are computed once per problem, basis and speed
+    range (cached on the problem: solvers run on one problem share them)."""
     U = np.asarray(wind_speeds, float)
     answer = critical.wind_speed if critical.status == "flutter" else float("nan")
-    hi = (1 + MARGIN) * answer if np.isfinite(answer) else float(U[-1])
+    top = float(U[-1])
+    if np.isfinite(answer):
+        top = max(top, (1 + MARGIN) * answer)
     modes, rule = certificate_modes(problem, n_used)
-    cands = modal_candidates(problem, [0.0, hi], modes)
+    key = ("certificate", modes.n_modes, float(modes.frequencies[-1]), top)
+    if key not in problem._cache:
+        problem._cache[key] = modal_candidates(problem, [0.0, top], modes)
+    hi = (1 + MARGIN) * answer if np.isfinite(answer) else top
+    cands = [c for c in problem._cache[key] if c.U <= hi]
     cert = Certificate(rule, modes.n_modes, (0.0, hi), answer, cands)
     low = cert.lowest
     if cert.lowest_below is not None:

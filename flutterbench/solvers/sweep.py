@@ -202,8 +202,8 @@ class SweepSolver(Solver):
         self._refine_dips(ctx, table, tol)
         bad = table.unconverged()
         if bad:
-            warnings.warn(f"{self.name}: no converged solution at {bad} (speed, mode) points; "
-                          f"they are flagged in the result's 'converged' variable",
+            warnings.warn(f"{self.name}: the solution did not converge at {bad} (speed, mode) "
+                          f"points; they are flagged in the result's 'converged' variable",
                           RuntimeWarning, stacklevel=5)
         return table
 

@@ -24,11 +24,9 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from threadpoolctl import threadpool_limits
 
-from . import elements as el
 from .assembly import assemble_full, check_mechanism, constraint_transform
 from .model import Beam, Structure, Truss, component_index
 

@@ -90,7 +90,22 @@ class ReducedModel:
         return w[keep], Q[:, keep]
 
     def solve(self, K):
-        w, Q = polyeig(self.coefficients(K))
+        """Eigenpairs at K with Re(w) > 0.
+
+        The cubic of the modified damping (Eq. 12) has a small leading
+        coefficient ``-i beta Ks``: its finite eigenvalues of interest are
+        those of the quadratic without it, moved slightly, and the others are
+        of order 1 / beta.  They are found as the quadratic's eigenpairs
+        refined by Newton's method on the cubic (:func:`refine_eig`; the
+        dense QZ solve of the 3m x 3m pencil only if a refinement fails)."""
+        C = self.coefficients(K)
+        if len(C) == 4:
+            w2, Q2 = polyeig(C[:3])
+            keep = w2.real > 0
+            hit = refine_eigs(C, w2[keep], Q2[:, keep])
+            if hit is not None and np.all(hit[0].real > 0):
+                return hit
+        w, Q = polyeig(C)
         keep = w.real > 0
         return w[keep], Q[:, keep]
 
@@ -121,8 +136,20 @@ class Branch:
 
 def track_branches(model: ReducedModel, K_grid, start_modes, min_correlation=0.8,
                    max_refine=5):
-    """Follow each natural mode's branch over a descending K grid."""
+    """Follow each natural mode's branch over a descending K grid.
+
+    A step over which a branch's shape correlates below ``min_correlation``
+    is refined with two intermediate reduced frequencies; the eigen-solutions
+    there are shared by every branch that needs them."""
     K_grid = np.asarray(K_grid, float)
+    cache = {}
+
+    def solve(K):
+        K = float(K)
+        if K not in cache:
+            cache[K] = model.solve(K)
+        return cache[K]
+
     w0, Q0 = model.solve(K_grid[0])
     branches = []
     for j in start_modes:
@@ -140,7 +167,7 @@ def track_branches(model: ReducedModel, K_grid, start_modes, min_correlation=0.8
                 # refine between the last K and this one
                 sub = np.geomspace(br.K[-1], K, 4)[1:-1]
                 for Ks in sub:
-                    ws, Qs = model.solve(Ks)
+                    ws, Qs = solve(Ks)
                     k = _match(ws, Qs, br.Q[-1], br.w[-1])
                     if k is not None:
                         br.K.append(Ks); br.w.append(ws[k]); br.Q.append(Qs[:, k])
@@ -151,12 +178,12 @@ def track_branches(model: ReducedModel, K_grid, start_modes, min_correlation=0.8
     return branches
 
 
-def refine_eig(model: ReducedModel, K, w0, q0, tol=1e-13, max_iter=10):
+def refine_eig(model: ReducedModel, K, w0, q0, tol=1e-12, max_iter=12, coefficients=None):
     """The eigenpair of ``sum_p w^p P_p(K) q = 0`` near ``(w0, q0)`` by Newton's
     method on the bordered system ``[P(w), P'(w) q; c^H, 0]`` (c = q0): one
     small linear solve per step instead of a dense eigen-solve of all 2m (or
     3m) eigenvalues.  Returns (w, q) or None when it does not converge."""
-    C = model.coefficients(K)
+    C = model.coefficients(K) if coefficients is None else coefficients
     q = np.asarray(q0, complex)
     c = q / np.vdot(q, q)
     q = q / np.vdot(c, q)
@@ -181,13 +208,59 @@ def refine_eig(model: ReducedModel, K, w0, q0, tol=1e-13, max_iter=10):
     return None
 
 
-def _solve_near(model, K, ref_vec, ref_w, min_correlation=0.95):
+def refine_eigs(C, w0, Q0, tol=1e-12, max_iter=8):
+    """:func:`refine_eig` for several eigenpairs at once (columns of Q0), with
+    batched bordered solves; None unless every pair converges."""
+    C = np.asarray(C, complex)                     # (d + 1, m, m)
+    d = len(C) - 1
+    m = C.shape[1]
+    Cf = C.reshape(d + 1, m * m)
+    Q = np.asarray(Q0, complex).T.copy()           # (k, m)
+    k = Q.shape[0]
+    if k == 0:
+        return np.asarray(w0, complex), np.asarray(Q0, complex)
+    c = Q / np.einsum("ij,ij->i", Q.conj(), Q)[:, None]
+    Q = Q / np.einsum("ij,ij->i", c.conj(), Q)[:, None]
+    w = np.asarray(w0, complex).copy()
+    pw = np.arange(d + 1)
+    todo = np.arange(k)
+    for _ in range(max_iter):
+        wt, Qt, ct = w[todo], Q[todo], c[todo]
+        powers = wt[:, None] ** pw
+        dpowers = pw * wt[:, None] ** np.maximum(pw - 1, 0)
+        P = (powers @ Cf).reshape(-1, m, m)
+        dP = (dpowers @ Cf).reshape(-1, m, m)
+        J = np.zeros((len(todo), m + 1, m + 1), complex)
+        J[:, :m, :m] = P
+        J[:, :m, m] = np.matmul(dP, Qt[..., None])[..., 0]
+        J[:, m, :m] = ct.conj()
+        rhs = np.empty((len(todo), m + 1), complex)
+        rhs[:, :m] = -np.matmul(P, Qt[..., None])[..., 0]
+        rhs[:, m] = 1 - np.einsum("ij,ij->i", ct.conj(), Qt)
+        try:
+            step = np.linalg.solve(J, rhs[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            return None
+        Q[todo] = Qt + step[:, :m]
+        w[todo] = wt + step[:, m]
+        if not np.all(np.isfinite(w[todo])):
+            return None
+        done = np.abs(step[:, m]) <= tol * np.maximum(np.abs(w[todo]), 1e-300)
+        todo = todo[~done]
+        if len(todo) == 0:
+            return w, (Q / np.linalg.norm(Q, axis=1)[:, None]).T
+    return None
+
+
+def _solve_near(model, K, ref_vec, ref_w, min_correlation=0.8, exact=False):
     """The eigenpair at K that continues (ref_w, ref_vec): Newton from the
-    reference when it converges onto the same shape, else the dense solve
-    and the best Eq. (15) match."""
-    hit = refine_eig(model, K, ref_w, ref_vec)
-    if hit is not None and hit[0].real > 0 and correlation(ref_vec, hit[1]) >= min_correlation:
-        return hit
+    reference when it converges onto the same shape, else (and always with
+    ``exact``) the dense solve and the best Eq. (15) match."""
+    if not exact:
+        hit = refine_eig(model, K, ref_w, ref_vec)
+        if hit is not None and hit[0].real > 0 and \
+                correlation(ref_vec, hit[1]) >= min_correlation:
+            return hit
     w, Q = model.solve(K)
     i = _match(w, Q, ref_vec, ref_w)
     return w[i], Q[:, i]
@@ -201,19 +274,33 @@ def branch_onset(model: ReducedModel, br: Branch, xtol=1e-12, tol=1e-9):
     return None if hit is None else hit[:2]
 
 
+def _root(model, K_lo, K_hi, ref_v, ref_w, value, xtol):
+    """K in [K_lo, K_hi] where ``value(w)`` of the branch through (ref_w,
+    ref_v) vanishes, and the eigenpair there: Brent's method on the Newton
+    continuation, or on the dense solves if that does not bracket the root
+    (a continuation that landed on a neighbouring branch); None if neither
+    brackets it."""
+    for exact in (False, True):
+        def f(K):
+            return value(_solve_near(model, K, ref_v, ref_w, exact=exact)[0], K)
+        fa, fb = f(K_lo), f(K_hi)
+        if np.sign(fa) == np.sign(fb):
+            continue
+        Kc = brentq(f, K_lo, K_hi, xtol=xtol, rtol=1e-14)
+        wc, qc = _solve_near(model, Kc, ref_v, ref_w, exact=exact)
+        return Kc, wc, qc
+    return None
+
+
 def branch_onset_state(model: ReducedModel, br: Branch, xtol=1e-12, tol=1e-9):
     """As :func:`branch_onset`, with the branch's vector: (K, w, q) or None."""
     im = br.w.imag
     for i in range(len(im) - 1):
         if im[i] > 0 and im[i + 1] < -tol * abs(br.w[i + 1]):
-            ref_v, ref_w = br.Q[i], br.w[i]
-
-            def f(K):
-                return _solve_near(model, K, ref_v, ref_w)[0].imag
-
-            Kc = brentq(f, br.K[i + 1], br.K[i], xtol=xtol * br.K[i], rtol=1e-14)
-            wc, qc = _solve_near(model, Kc, ref_v, ref_w)
-            return Kc, wc, qc
+            hit = _root(model, br.K[i + 1], br.K[i], br.Q[i], br.w[i],
+                        lambda w, K: w.imag, xtol * br.K[i])
+            if hit is not None:
+                return hit
     return None
 
 
@@ -222,13 +309,10 @@ def branch_at_speed(model: ReducedModel, br: Branch, U):
     Us = br.speeds(model.width)
     for i in range(len(Us) - 1):
         if (Us[i] - U) * (Us[i + 1] - U) <= 0:
-            ref_v, ref_w = br.Q[i], br.w[i]
-
-            def f(K):
-                return model.width * _solve_near(model, K, ref_v, ref_w)[0].real / K - U
-
-            Kc = brentq(f, br.K[i + 1], br.K[i], xtol=1e-12 * br.K[i], rtol=1e-14)
-            return _solve_near(model, Kc, ref_v, ref_w)
+            hit = _root(model, br.K[i + 1], br.K[i], br.Q[i], br.w[i],
+                        lambda w, K: model.width * w.real / K - U, 1e-12 * br.K[i])
+            if hit is not None:
+                return hit[1], hit[2]
     return np.nan + 0j, None
 
 
@@ -358,11 +442,7 @@ def branch_dip_onset(model: ReducedModel, br: Branch, tol=1e-9, xtol=1e-4):
         if min(f1, f2) >= -tol:
             continue
         Kneg = x1 if f1 < f2 else x2
-
-        def f(K):
-            return _solve_near(model, K, ref_v, ref_w)[0].imag
-
-        Kc = brentq(f, Kneg, hi, xtol=1e-12 * hi, rtol=1e-14)
-        wc, qc = _solve_near(model, Kc, ref_v, ref_w)
-        return Kc, wc, qc
+        hit = _root(model, Kneg, hi, ref_v, ref_w, lambda w, K: w.imag, 1e-12 * hi)
+        if hit is not None:
+            return hit
     return None

@@ -23,8 +23,9 @@ class ModalBasis:
     Parameters
     ----------
     problem : FlutterProblem
-    indices : sequence of int, optional
-        0-based natural modes in the basis (default: all of ``natural``).
+    indices : sequence of int or int, optional
+        0-based natural modes in the basis, or n for the first n (default:
+        all of ``natural``).
     natural : Modes, optional
         The natural modes to choose from (default: ``problem.modes``; the
         certificate passes an enlarged set).
@@ -34,6 +35,8 @@ class ModalBasis:
 
     def __init__(self, problem: FlutterProblem, indices=None, natural=None):
         natural = problem.modes if natural is None else natural
+        if isinstance(indices, (int, np.integer)) and not isinstance(indices, bool):
+            indices = range(int(indices))      # the first n natural modes
         idx = list(range(natural.n_modes)) if indices is None else [int(i) for i in indices]
         if not idx or min(idx) < 0 or max(idx) >= natural.n_modes:
             raise ValueError(f"modal basis: mode indices must be in 0..{natural.n_modes - 1}, "
