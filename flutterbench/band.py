@@ -98,14 +98,27 @@ def truncate(modes: Modes, n: int) -> Modes:
                  modes.energy_share[:n], modes.deck_fraction[:n], modes.symmetry[:n])
 
 
-def flutter_band(system: AssembledSystem, factor: float = BAND_FACTOR,
-                 min_modes: int = MIN_MODES, limit: int = MAX_MODES):
+def flutter_band(system: AssembledSystem, factor: float | None = None,
+                 min_modes: int | None = None, limit: int = MAX_MODES):
     """The natural modes of the flutter band (see the module docstring).
+
+    Parameters
+    ----------
+    system : AssembledSystem
+    factor : float, optional
+        Cut-off as a multiple of the first torsional frequency (default
+        :data:`BAND_FACTOR`).
+    min_modes : int, optional
+        Least number of modes (default :data:`MIN_MODES`).
+    limit : int
+        Most modes computed.
 
     Returns
     -------
     (Modes, Band)
     """
+    factor = BAND_FACTOR if factor is None else float(factor)
+    min_modes = MIN_MODES if min_modes is None else int(min_modes)
     avail = min(available_modes(system), limit)
     n = min(max(2 * min_modes, 20), avail)
     while True:

@@ -234,11 +234,12 @@ SECOND_HARMONIC_DECK = DeckSpec(
     air_density=1.225)
 
 
-def hump_derivatives(amplitude=0.137, center=4.0, width=0.6):
+def hump_derivatives(amplitude=0.1352, center=4.0, width=0.6):
     """Theodorsen's derivatives with a smooth bump added to A2* around the
     reduced velocity ``center`` (U/(fB)): on case 1 (30 elements) its
-    torsional mode is then unstable only in a narrow window of speed near
-    74 m/s (a "hump" mode), well below its coupled flutter at 137.8 m/s."""
+    torsional mode is then unstable only between about 74.2 and 75.1 m/s (a
+    "hump" mode, damping ratio down to -6e-5), well below its coupled
+    flutter at 137.8 m/s."""
     from flutterbench.aero import TabulatedDerivatives as Table
     ur = np.geomspace(0.3, 60.0, 400)
     v = TheodorsenDerivatives()(2 * np.pi / ur)

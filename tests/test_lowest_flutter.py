@@ -77,11 +77,12 @@ def hump_reference(hump_case):
 @pytest.mark.parametrize("speeds", [None, np.arange(0.0, 181.0, 10.0)],
                          ids=["default-speeds", "10-m/s-steps"])
 def test_narrow_window_is_found(solver, speeds, hump_case, hump_reference):
-    """The torsional mode of the hump deck is unstable only between about 73.3
-    and 75.8 m/s: no speed of either grid lies in the window, and the coupled
-    flutter at 137.8 m/s is the wrong answer."""
+    """The torsional mode of the hump deck is unstable only between about 74.2
+    and 75.1 m/s: no speed of either grid lies in the window (nor, in
+    general, a point of the K-search's grid), and the coupled flutter at
+    137.8 m/s is the wrong answer."""
     U, f = hump_reference
-    assert 73.0 < U < 74.0
+    assert 74.0 < U < 74.4
     ds = pc.solve_with_defaults(hump_case, solver, wind_speeds=speeds)
     pc.check_lowest(ds, U, f, rtol=1e-4)
 

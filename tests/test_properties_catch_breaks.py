@@ -24,7 +24,7 @@ from flutterbench.cases.case1 import (EA, EI_LATERAL, EI_VERTICAL, GJ, MASS, MAS
                                       WIDTH)
 from flutterbench import problem as problem_mod
 from flutterbench import solve
-from flutterbench.cases import build_problem
+from flutterbench.cases import build_problem, case1
 from flutterbench.solvers import FlutterProblem
 from flutterbench.solvers.frequency import ksearch, physical, tracking, two_mode
 from flutterbench.structure import AssembledSystem, assemble
@@ -373,3 +373,67 @@ def test_work_catches_onset_by_linear_interpolation(monkeypatch):
         return tracking.advance(basis, a, a.U + t * (b.U - a.U), opts)
     break_everywhere(monkeypatch, tracking, "locate_onset", broken)
     assert_caught(work)
+
+
+# --------------------------------------------------------------------------
+# 8. the lowest flutter with default options (tests/test_lowest_flutter.py)
+#
+# The defaults have two lines of defence: the modes chosen by physics (the
+# flutter band) and the certificate.  Each break below disables one line and
+# weakens the other, the way a plausible bug would.
+
+
+def harmonic_lowest(solver="full-order"):
+    from strategies import SECOND_HARMONIC_DECK as deck
+    U, f, _ = deck.lowest_flutter()
+    pc.check_lowest(pc.solve_with_defaults(deck.case(40), solver), U, f, rtol=5e-3)
+
+
+def hump_lowest(solver="full-order"):
+    from strategies import hump_derivatives
+    case = case1(30).with_derivatives(hump_derivatives())
+    ref = solve(build_problem(case, n_modes=10), "multimode",
+                wind_speeds=np.arange(60.0, 90.0, 0.05), certify=False)
+    pc.check_lowest(pc.solve_with_defaults(case, solver, wind_speeds=np.arange(0, 181, 10.0)),
+                    float(ref.critical_wind_speed), float(ref.critical_frequency), rtol=1e-4)
+
+
+@pytest.mark.parametrize("solver", ["full-order", "multimode"])
+def test_lowest_flutter_control(solver):
+    harmonic_lowest(solver)
+    hump_lowest(solver)
+
+
+@pytest.mark.parametrize("solver", ["full-order", "multimode"])
+def test_lowest_flutter_catches_modes_by_count(monkeypatch, solver):
+    """The old defaults: the first 4 natural modes whatever they are (here
+    they miss the second torsional mode), and a certificate that checks only
+    the solver's own basis."""
+    from flutterbench import band
+    from flutterbench.solvers import certificate
+    monkeypatch.setattr(band, "BAND_FACTOR", 0.0)
+    monkeypatch.setattr(band, "MIN_MODES", 4)
+    monkeypatch.setattr(certificate, "certificate_modes",
+                        lambda problem, n_used: (problem.modes, "the problem's own modes"))
+    assert_caught(harmonic_lowest, solver)
+
+
+@pytest.mark.parametrize("solver", ["full-order", "multimode"])
+def test_lowest_flutter_catches_unrefined_dips(monkeypatch, solver):
+    """No refinement of damping dips between grid speeds (sweep) or reduced
+    frequencies (K-search, certificate): the narrow window is stepped over."""
+    from flutterbench.solvers import sweep
+    monkeypatch.setattr(sweep, "DIP_ZETA", -1.0)
+    monkeypatch.setattr(ksearch, "DIP_ZETA", -1.0)
+    assert_caught(hump_lowest, solver)
+
+
+def test_unit_free_tracking_catches_plain_correlation(monkeypatch):
+    """Eq. (15) in physical coordinates without the mass matrix (metres and
+    radians mixed): full-order tracking then depends on the length scale
+    (tests/test_regressions_props.py)."""
+    import test_regressions_props as reg
+    reg.test_full_order_tracking_is_invariant_under_similarity()       # control
+    monkeypatch.setattr(physical.PhysicalBasis, "correlation",
+                        lambda self, a, b: tracking.correlation(a, b))
+    assert_caught(reg.test_full_order_tracking_is_invariant_under_similarity)

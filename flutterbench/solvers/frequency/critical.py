@@ -6,7 +6,8 @@ and the certificate's candidates).
    the size of the model.
 2. **Flutter point.**  Newton's method on ``T(i w; U, w) x = 0``, ``c^H x = 1``
    in full order (:mod:`.newton`), started from the estimate.
-3. **Bracket.**  The mode's full-order eigenvalue at ``U_cr (1 -+ BRACKET)``,
+3. **Bracket.**  The mode's full-order eigenvalue at ``U_cr (1 -+ width)`` (for
+   the widths of :data:`BRACKETS`, widest first),
    continued from the flutter point on its LU, must be stable below and
    unstable above: a genuine crossing, not a touch.
 
@@ -27,16 +28,26 @@ from .tracking import TrackState
 
 log = logging.getLogger(__name__)
 
-#: half-width of the bracket around the critical speed, relative
-BRACKET = 0.02
+#: half-widths of the bracket around the critical speed, relative, tried in
+#: turn: a narrow instability window (a hump mode) is stable again 2 % above
+#: its onset, so a failed wide bracket is tried narrower
+BRACKETS = (0.02, 0.005, 0.001, 2e-4)
 
 
-def bracket_flutter_point(basis: PhysicalBasis, r, opts, width=BRACKET):
+def bracket_flutter_point(basis: PhysicalBasis, r, opts, widths=BRACKETS):
     """States (below, at, above) the flutter point ``r`` of a Newton solve.
 
-    Returns None unless the mode is stable at ``U (1 - width)`` and unstable
-    at ``U (1 + width)``.
+    Returns None unless, for one of the relative ``widths`` (tried in turn),
+    the mode is stable at ``U (1 - width)`` and unstable at ``U (1 + width)``.
     """
+    for width in widths:
+        states = _bracket(basis, r, opts, width)
+        if states is not None:
+            return states
+    return None
+
+
+def _bracket(basis, r, opts, width):
     x = r.x / np.linalg.norm(r.x)
     out = []
     for Ub in (r.U * (1 - width), r.U * (1 + width)):
