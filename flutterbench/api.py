@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import inspect
 
+from .errors import InputTypeError
+
 __all__ = ["build_problem", "list_cases", "list_solvers", "load_case", "load_result",
            "save_result", "solve"]
 
@@ -71,8 +73,8 @@ def solve(problem, solver="full-order", **options):
     if not isinstance(problem, FlutterProblem):
         problem = build_problem(problem, **popts)
     elif popts:
-        raise TypeError(f"problem options ({', '.join(popts)}) need a case, not an already "
-                        f"built FlutterProblem")
+        raise InputTypeError(f"problem options ({', '.join(popts)}) need a case, not an already "
+                             f"built FlutterProblem")
     return s.run(problem, **options)
 
 

@@ -3,7 +3,11 @@
 Sub-commands register themselves in :data:`COMMANDS` through
 :func:`command`; each gets an ``argparse`` sub-parser and a handler that
 returns the exit code.  User errors (``ValueError``, ``OSError``) become a
-one-line message on stderr and exit code 2, without a traceback.
+one-line message on stderr and exit code 2, without a traceback.  A plain
+``TypeError`` is not a user error (user input of the wrong type raises
+:class:`flutterbench.errors.InputTypeError`, a ``ValueError``): it is a bug
+and gives a traceback.  Warnings (``RuntimeWarning`` for recoverable
+trouble) are printed as one line each, ``flutterbench: warning: ...``.
 """
 from __future__ import annotations
 
@@ -12,6 +16,7 @@ import json
 import logging
 import os
 import sys
+import warnings
 
 from . import __version__
 
@@ -28,6 +33,14 @@ def command(name, help):
 
 class UsageError(ValueError):
     """A bad command-line argument."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line (no usage block), exit 2."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {' '.join(message.split())} "
+                     f"(see {self.prog} --help)\n")
 
 
 def _positive_int(text):
@@ -111,7 +124,7 @@ def build_parser():
     import importlib
     for mod in _COMMAND_MODULES:
         importlib.import_module(f"{__package__}.{mod}")
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="flutterbench",
         description="Coupled flutter analysis of long-span bridges (after Hua et al. 2007).")
     parser.add_argument("--version", action="version", version=f"flutterbench {__version__}")
@@ -123,25 +136,79 @@ def build_parser():
     return parser
 
 
+#: Options whose value may start with '-' (argparse would read it as an option).
+_SIGNED_VALUES = ("--speeds",)
+
+
+def _join_negative_values(argv):
+    """``--speeds -10:100:10`` -> ``--speeds=-10:100:10`` (then checked as a value)."""
+    out, it = [], iter(argv)
+    for a in it:
+        if a in _SIGNED_VALUES:
+            nxt = next(it, None)
+            if nxt is not None and nxt.startswith("-") and nxt[1:2].isdigit():
+                out.append(f"{a}={nxt}")
+                continue
+            out.append(a)
+            if nxt is not None:
+                out.append(nxt)
+            continue
+        out.append(a)
+    return out
+
+
 def main(argv=None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(_join_negative_values(
+        sys.argv[1:] if argv is None else list(argv)))
+    if extra:
+        prog = f"flutterbench {args.command}" if getattr(args, "command", None) else "flutterbench"
+        parser.exit(2, f"{prog}: error: unrecognized arguments: {' '.join(extra)} "
+                       f"(see {prog} --help)\n")
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
                         format="%(levelname)s %(name)s: %(message)s")
     if not getattr(args, "handler", None):
         parser.print_help()
         return 2
     try:
-        return int(args.handler(args) or 0)
+        with _one_line_warnings():
+            return int(args.handler(args) or 0)
     except KeyboardInterrupt:
         print("flutterbench: interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:  # output piped into e.g. `head`: stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
-    except (ValueError, TypeError, OSError) as exc:
-        print(f"flutterbench: error: {exc}", file=sys.stderr)
+    except (ValueError, OSError) as exc:
+        print(f"flutterbench: error: {_one_line(exc)}", file=sys.stderr)
         return 2
+
+
+def _one_line(exc) -> str:
+    """The message of a user error on one line (an OSError without its
+    ``[Errno n]`` prefix)."""
+    if isinstance(exc, OSError) and exc.errno is not None and exc.strerror:
+        text = exc.strerror + ("" if exc.filename is None else f": {exc.filename}")
+    else:
+        text = str(exc)
+    return " ".join(text.split())
+
+
+class _one_line_warnings:
+    """Within the context, a warning prints as ``flutterbench: warning: <message>``."""
+
+    def __enter__(self):
+        self._saved = warnings.showwarning
+
+        def show(message, category, filename, lineno, file=None, line=None):
+            print(f"flutterbench: warning: {' '.join(str(message).split())}",
+                  file=file or sys.stderr)
+        warnings.showwarning = show
+        return self
+
+    def __exit__(self, *exc):
+        warnings.showwarning = self._saved
+        return False
 
 
 if __name__ == "__main__":  # pragma: no cover

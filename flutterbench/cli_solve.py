@@ -1,25 +1,41 @@
-"""``flutterbench solve`` and ``flutterbench solvers``."""
+"""``flutterbench solve``, ``flutterbench solvers`` and ``flutterbench reproduce``.
+
+Every option is checked before the computation starts, and an error names
+the option: ``--speeds``, ``--modes``, ``--damping*``, the derivative-table
+options and the output path of ``-o`` (its folder must exist and be
+writable, its suffix ``.nc``).
+"""
 from __future__ import annotations
 
 import json
+import math
+import os
 import sys
+import tempfile
+from pathlib import Path
 
 import numpy as np
 
 from .cli import UsageError, command
 
+#: Suffixes accepted for ``-o`` (netCDF files).
+NETCDF_SUFFIXES = (".nc", ".nc4", ".netcdf", ".cdf")
+
 
 def parse_speeds(text):
-    """``START:STOP:STEP`` -> array of speeds (m/s)."""
-    from .solvers import speed_range
+    """``START:STOP:STEP`` -> array of speeds (m/s); errors name ``--speeds``."""
+    from .solvers import check_wind_speeds, speed_range
     parts = text.split(":")
     if len(parts) != 3:
-        raise UsageError(f"--speeds must be START:STOP:STEP, got {text!r}")
+        raise UsageError(f"--speeds must be START:STOP:STEP (m/s), got {text!r}")
     try:
         start, stop, step = (float(p) for p in parts)
     except ValueError:
         raise UsageError(f"--speeds must be three numbers START:STOP:STEP, got {text!r}") from None
-    return speed_range(start, stop, step)
+    try:
+        return check_wind_speeds(speed_range(start, stop, step), "the speeds")
+    except ValueError as exc:
+        raise type(exc)(f"--speeds {text}: {exc}") from None
 
 
 def _modes_option(solver, text):
@@ -31,11 +47,91 @@ def _modes_option(solver, text):
         raise UsageError(f"--modes must be an integer (or V,T for two-mode), got {text!r}") from None
     if solver == "two-mode":
         if len(vals) != 2:
-            raise UsageError("for two-mode, --modes takes the pair V,T of 1-based mode numbers")
+            raise UsageError("for two-mode, --modes takes the pair V,T of 1-based mode numbers, "
+                             f"got {text!r}")
+        if min(vals) < 1 or vals[0] == vals[1]:
+            raise UsageError(f"--modes V,T must be two different mode numbers >= 1, got {text!r}")
         return tuple(vals)
     if len(vals) != 1 or vals[0] < 1:
         raise UsageError(f"--modes must be a positive integer, got {text!r}")
     return vals[0]
+
+
+def _damping_options(args, case):
+    """(ratio or 'case', fitted modes): checks --damping and --damping-modes, and
+    refuses --damping-form/-fit/-modes when there is no damping to shape."""
+    ratio = args.damping
+    if ratio is not None and not (math.isfinite(ratio) and 0 <= ratio < 1):
+        raise UsageError(f"--damping is a modal damping ratio in [0, 1) (0.005 for 0.5 %), "
+                         f"got {ratio!r}")
+    modes = None
+    if args.damping_modes:
+        try:
+            modes = [int(v) for v in args.damping_modes.split(",")]
+        except ValueError:
+            raise UsageError(f"--damping-modes must be comma-separated mode numbers, "
+                             f"got {args.damping_modes!r}") from None
+        if len(set(modes)) < 2 or min(modes) < 1:
+            raise UsageError(f"--damping-modes must name at least two different modes >= 1, "
+                             f"got {args.damping_modes!r}")
+    effective = case.damping_ratio if ratio is None else (ratio or None)
+    if effective is None:
+        given = [f"--{k.replace('_', '-')}" for k in ("damping_form", "damping_fit",
+                                                       "damping_modes")
+                 if getattr(args, k) is not None]
+        if given:
+            raise UsageError(f"{', '.join(given)}: there is no damping to shape (case "
+                             f"{case.name!r} has no [damping] and no --damping RATIO > 0 "
+                             f"is given)")
+    return ("case" if ratio is None else (ratio or None)), modes
+
+
+def _derivative_options(args, case):
+    """Table options of --derivatives-layout, --derivative-convention, --out-of-range."""
+    opts = {key: getattr(args, attr) for attr, key in (
+        ("derivatives_layout", "layout"), ("derivative_convention", "convention"),
+        ("out_of_range", "out_of_range")) if getattr(args, attr) is not None}
+    from .aero.derivatives import NAMED_SETS
+    spec = args.derivatives if args.derivatives is not None else case.derivatives
+    if opts and str(spec).lower() in NAMED_SETS:
+        names = ", ".join(f"--{a.replace('_', '-')}" for a in (
+            "derivatives_layout", "derivative_convention", "out_of_range")
+            if getattr(args, a) is not None)
+        raise UsageError(f"{names}: apply to a derivative table (--derivatives FILE, or a case "
+                         f"whose [aero] derivatives is a file); case {case.name!r} uses "
+                         f"{str(spec).lower()!r}")
+    if args.derivatives is not None and str(spec).lower() not in NAMED_SETS:
+        if not Path(spec).is_file():
+            what = "is a directory" if Path(spec).is_dir() else "does not exist"
+            raise UsageError(f"--derivatives {spec}: the file {what} (give a CSV table or one "
+                             f"of {', '.join(NAMED_SETS)})")
+    return opts
+
+
+def check_output(path) -> Path:
+    """Check ``-o PATH`` before computing: a netCDF suffix, an existing and
+    writable folder, not a folder itself.  Errors name the user's path."""
+    p = Path(path)
+    if p.suffix.lower() not in NETCDF_SUFFIXES:
+        raise UsageError(f"-o {path}: the result is a netCDF file; give a name ending in "
+                         f"{', '.join(NETCDF_SUFFIXES)}")
+    if p.is_dir():
+        raise UsageError(f"-o {path}: is a directory; give a file name such as "
+                         f"{p / 'result.nc'}")
+    folder = p.parent if str(p.parent) else Path(".")
+    if not folder.is_dir():
+        what = "is not a directory" if folder.exists() else "does not exist"
+        raise UsageError(f"-o {path}: the folder {folder} {what}")
+    try:  # the one reliable test of writability (also for root and network drives)
+        fd, probe = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".check", dir=folder)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise UsageError(f"-o {path}: cannot write in the folder {folder} "
+                         f"({exc.strerror or exc})") from None
+    if p.exists() and not p.is_file():
+        raise UsageError(f"-o {path}: exists and is not a regular file")
+    return p
 
 
 @command("solvers", "list the registered flutter solvers")
@@ -65,18 +161,29 @@ def _solve(p):
                    "1.5 x the larger of the Selberg and Van der Put estimates, 61 speeds)")
     p.add_argument("--modes", help="modes tracked (full-order) or in the basis (multimode); "
                    "V,T for two-mode")
-    p.add_argument("--damping", type=float, default=None,
-                   help="modal damping ratio (overrides the case's; 0 for none)")
-    p.add_argument("--damping-form", choices=("rayleigh", "modified"), default="rayleigh",
-                   help="plain Rayleigh damping or the paper's Eq. (12)")
-    p.add_argument("--damping-fit", choices=("least-squares", "two-mode"),
-                   default="least-squares", help="Rayleigh fit: Eq. (14) or Eq. (10)")
+    p.add_argument("--damping", type=float, default=None, metavar="RATIO",
+                   help="modal damping ratio in [0, 1) (overrides the case's; 0 for none)")
+    p.add_argument("--damping-form", choices=("rayleigh", "modified"), default=None,
+                   help="plain Rayleigh damping (default) or the paper's Eq. (12)")
+    p.add_argument("--damping-fit", choices=("least-squares", "two-mode"), default=None,
+                   help="Rayleigh fit: Eq. (14) (default) or Eq. (10)")
     p.add_argument("--damping-modes", metavar="M,N,...",
                    help="1-based natural modes the Rayleigh fit uses (default: all computed)")
     p.add_argument("--formulation", choices=("lumped", "consistent"), default="lumped",
                    help="aeroelastic matrix formulation")
-    p.add_argument("--derivatives", help="flutter-derivative CSV table (overrides the case)")
-    p.add_argument("-o", "--output", help="write the result Dataset to this netCDF file")
+    p.add_argument("--derivatives", metavar="FILE",
+                   help="flutter-derivative table (overrides the case's derivatives), or "
+                        "'theodorsen'")
+    p.add_argument("--derivatives-layout", choices=("named", "paper-macro"),
+                   help="layout of the table: named columns (default) or the paper macro's "
+                        "positional drv.txt")
+    p.add_argument("--derivative-convention", choices=("full-width", "half-width", "paper"),
+                   help="normalisation of the table's values (default: the file's "
+                        "'# convention:' line, else full-width; paper-macro: paper)")
+    p.add_argument("--out-of-range", choices=("warn-clamp", "clamp", "error", "extrapolate"),
+                   help="outside the table's reduced velocities (default warn-clamp)")
+    p.add_argument("-o", "--output", metavar="FILE.nc",
+                   help="write the result Dataset to this netCDF file")
     p.add_argument("--json", action="store_true", help="print only a JSON summary")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--critical-only", action="store_true",
@@ -85,31 +192,30 @@ def _solve(p):
 
     def run(args):
         from .results import save_result, summary
-        from .cases import build_problem
+        from .cases import build_problem, get_case
         from .solvers import get_solver
         solver = get_solver(args.solver)
         if args.critical_only and "critical_only" not in solver.option_names():
             raise UsageError(f"--critical-only: solver {solver.name!r} has no critical-only "
                              f"mode (use --solver full-order)")
+        if args.output:
+            check_output(args.output)
+        speeds = parse_speeds(args.speeds) if args.speeds else None
         modes = _modes_option(solver.name, args.modes)
-        damping = "case" if args.damping is None else (args.damping or None)
-        damping_modes = None
-        if args.damping_modes:
-            try:
-                damping_modes = [int(v) for v in args.damping_modes.split(",")]
-            except ValueError:
-                raise UsageError(f"--damping-modes must be comma-separated mode numbers, "
-                                 f"got {args.damping_modes!r}") from None
+        case = get_case(args.case)
+        damping, damping_modes = _damping_options(args, case)
+        table_options = _derivative_options(args, case)
         n_nat = max(10, modes if isinstance(modes, int) else max(modes or (0,)),
                     max(damping_modes or (0,)))
         problem = build_problem(
-            args.case, n_modes=n_nat, formulation=args.formulation,
+            case, n_modes=n_nat, formulation=args.formulation,
             derivatives=args.derivatives, damping_ratio=damping,
-            damping_fit=args.damping_fit, damping_form=args.damping_form,
-            damping_modes=damping_modes)
+            damping_fit=args.damping_fit or "least-squares",
+            damping_form=args.damping_form or "rayleigh",
+            damping_modes=damping_modes, derivative_options=table_options)
         opts = {}
-        if args.speeds:
-            opts["wind_speeds"] = parse_speeds(args.speeds)
+        if speeds is not None:
+            opts["wind_speeds"] = speeds
         if modes is not None:
             opts["modes"] = modes
         if args.critical_only:
@@ -154,14 +260,19 @@ def _reproduce(p):
     p.add_argument("--no-progress", action="store_true")
 
     def run(args):
-        from .harness.reproduce import reproduce
+        from .harness.reproduce import check_derivative_overrides, reproduce
         overrides = {}
         for item in args.derivatives:
             if "=" not in item:
                 raise UsageError(f"--derivatives takes CASE=FILE.csv, got {item!r}")
-            k, v = item.split("=", 1)
-            overrides[k.strip()] = v.strip()
+            k, v = (x.strip() for x in item.split("=", 1))
+            if k in overrides:
+                raise UsageError(f"--derivatives {k}= is given twice ({overrides[k]} and {v})")
+            overrides[k] = v
         only = [s.strip() for s in args.only.split(",")] if args.only else None
+        if only is not None and not all(only):
+            raise UsageError(f"--only takes comma-separated part names, got {args.only!r}")
+        overrides = check_derivative_overrides(overrides, name="--derivatives")  # before any part
         tables, failures = reproduce(args.out, only, args.quick, overrides,
                                      progress=not args.no_progress)
         print(f"wrote {len(tables)} tables to {args.out}/ (REPORT.md, tables/, results/, "

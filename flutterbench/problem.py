@@ -11,6 +11,7 @@ case into a problem.
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -21,6 +22,8 @@ from .structure import damping as _damping
 
 DAMPING_FORMS = ("rayleigh", "modified")
 DAMPING_FITS = ("two-mode", "least-squares")
+#: Modal damping ratios above this give a RuntimeWarning (bridges: 0.002-0.05).
+PLAUSIBLE_DAMPING = 0.1
 
 
 @dataclass(frozen=True)
@@ -148,6 +151,10 @@ def make_damping(modes: Modes, ratio: float, fit: str = "least-squares",
                          f"got {form!r}")
     if not 0 <= ratio < 1:
         raise ValueError(f"damping ratio must be in [0, 1), got {ratio!r}")
+    if ratio > PLAUSIBLE_DAMPING:
+        warnings.warn(f"damping ratio {ratio:g} ({100 * ratio:g} %) is far above the "
+                      f"structural damping of bridges (0.2-5 %): a percentage given as a "
+                      f"ratio? (0.5 % is 0.005)", RuntimeWarning, stacklevel=2)
     idx = (np.arange(1, modes.n_modes + 1) if fit_modes is None
            else np.asarray(sorted(set(int(m) for m in fit_modes))))
     if idx.size < 2 or idx.min() < 1 or idx.max() > modes.n_modes:

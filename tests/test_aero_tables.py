@@ -26,7 +26,8 @@ def write(tmp_path, text, name="t.csv"):
 
 # ----------------------------------------------------------------- named layout
 
-@pytest.mark.parametrize("first", ["U/fB", "u/fb", "Ur", "reduced_velocity", "U/(fB)", "Vr"])
+@pytest.mark.parametrize("first", ["U/fB", "u/fB", "U/FB", "Ur", "reduced_velocity", "U/(fB)",
+                                   "U/(f*B)", "U / f B", "Vr"])
 def test_first_column_header_aliases(tmp_path, first):
     p = write(tmp_path, f"{first},H1,a2*\n1,-1,0.5\n2,-2,0.25\n4,-4,0.125\n")
     t = load_derivative_table(p)

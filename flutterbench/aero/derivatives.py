@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputTypeError
 from .conventions import DERIVATIVE_NAMES, convert, get_convention
 from .theodorsen import theodorsen_function
 
@@ -55,6 +56,40 @@ class FlutterDerivatives:
             raise ValueError("reduced frequency K = B w / U must be positive")
         return self._canonical(K)
 
+    #: Kind of set reported by :meth:`describe`.
+    kind = "closed-form"
+
+    def describe(self) -> dict:
+        """Flat description for a result's attributes (strings and numbers only).
+
+        Keys (the same for every set; '' where a key does not apply):
+        ``name``, ``kind`` ('closed-form', 'table', 'merged'), ``convention``,
+        ``source``, ``path`` (the table file), ``layout`` (of the file),
+        ``reduced_velocity_min``, ``reduced_velocity_max`` (U/(fB) range of
+        the data, '' for a set defined everywhere), ``out_of_range`` (the
+        policy outside that range), ``table_derivatives`` (the derivatives
+        taken from the table, comma-separated) and ``fallback`` (the set the
+        other derivatives come from, for a merged set).
+
+        Examples
+        --------
+        >>> d = TheodorsenDerivatives().describe()
+        >>> d["name"], d["kind"], d["convention"], d["reduced_velocity_min"]
+        ('theodorsen', 'closed-form', 'full-width', '')
+        """
+        rng = self.reduced_velocity_range
+        out = {"name": str(self.name), "kind": self.kind, "convention": self.convention.name,
+               "source": " ".join(str(self.source).split()), "path": "", "layout": "",
+               "reduced_velocity_min": "" if rng is None else float(rng[0]),
+               "reduced_velocity_max": "" if rng is None else float(rng[1]),
+               "out_of_range": "", "table_derivatives": "", "fallback": ""}
+        out.update(self._describe())
+        return out
+
+    def _describe(self) -> dict:
+        """Keys of :meth:`describe` a subclass fills in (default none)."""
+        return {}
+
     def values(self, K, convention="full-width"):
         """Derivatives at K in any convention."""
         return convert(self(K), "full-width", convention)
@@ -88,6 +123,9 @@ class TheodorsenDerivatives(FlutterDerivatives):
         if approximation != "exact":
             self.name = f"theodorsen-{approximation}"
 
+    def _describe(self):
+        return {"source": f"{self.source}; C(k): {self.approximation}"}
+
     def _canonical(self, K):
         C = theodorsen_function(K / 2, self.approximation)
         F, G = C.real, C.imag
@@ -105,6 +143,8 @@ class TheodorsenDerivatives(FlutterDerivatives):
 
 
 NAMED_SETS = ("theodorsen", "theodorsen-jones")
+#: Options of :func:`~flutterbench.aero.tables.load_derivative_table` (tables only).
+TABLE_OPTIONS = ("convention", "layout", "out_of_range")
 
 
 def get_derivatives(spec, **options) -> FlutterDerivatives:
@@ -123,18 +163,40 @@ def get_derivatives(spec, **options) -> FlutterDerivatives:
     Raises
     ------
     ValueError
-        ``spec`` is neither a known name nor an existing file.
+        ``spec`` is neither a known name nor an existing file; table options
+        given for a named set; options given with an existing set.
+    InputTypeError
+        An unknown option name (also a ``TypeError``).
     """
     if isinstance(spec, FlutterDerivatives):
+        if options:
+            raise ValueError(f"options {', '.join(sorted(options))} cannot be applied to an "
+                             f"existing derivative set ({spec!r}); give them where the set "
+                             f"is made (e.g. load_derivative_table)")
         return spec
     s = str(spec)
-    if s.lower() == "theodorsen":
-        return TheodorsenDerivatives(**options)
-    if s.lower() == "theodorsen-jones":
-        return TheodorsenDerivatives("jones", **options)
+    unknown = sorted(set(options) - set(TABLE_OPTIONS) - {"approximation", "name"})
+    if unknown:
+        raise InputTypeError(f"unknown derivative option(s) {', '.join(unknown)}; valid: "
+                             f"approximation (closed form), {', '.join(TABLE_OPTIONS)}, name "
+                             f"(tables)")
+    if s.lower() in NAMED_SETS:
+        table_only = sorted(set(options) & {*TABLE_OPTIONS, "name"})
+        if table_only:
+            raise ValueError(f"{', '.join(table_only)} apply to derivative tables only, not to "
+                             f"the closed-form set {s.lower()!r}")
+        if s.lower() == "theodorsen":
+            return TheodorsenDerivatives(**options)
+        if options:
+            raise ValueError("'theodorsen-jones' takes no options (it is "
+                             "TheodorsenDerivatives(approximation='jones'))")
+        return TheodorsenDerivatives("jones")
+    if "approximation" in options:
+        raise ValueError("approximation applies to the closed-form Theodorsen set only")
     from pathlib import Path  # noqa: PLC0415
     if not Path(s).is_file():
+        what = "is a directory" if Path(s).is_dir() else "is not an existing table file"
         raise ValueError(f"unknown flutter-derivative set {s!r}: not one of "
-                         f"{', '.join(map(repr, NAMED_SETS))} and not an existing table file")
+                         f"{', '.join(map(repr, NAMED_SETS))}, and {what}")
     from .tables import load_derivative_table  # noqa: PLC0415 (tables imports this module)
     return load_derivative_table(s, **options)

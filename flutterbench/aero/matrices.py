@@ -29,14 +29,64 @@ belongs to the structure's mass, which the paper's model does not add).
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import scipy.sparse as sp
 
+from ..errors import InputTypeError
 from ..structure import AssembledSystem
 from .conventions import AERO_DOFS, DERIVATIVE_NAMES
 from .derivatives import FlutterDerivatives, get_derivatives
 
 FORMULATIONS = ("lumped", "consistent")
+#: Sea-level air at 15 C, kg/m^3 (the default of case files).
+DEFAULT_AIR_DENSITY = 1.225
+#: Largest fluid density accepted, kg/m^3 (denser than any liquid at ambient
+#: conditions: a larger value is a unit error, e.g. g/m^3 for kg/m^3).
+MAX_AIR_DENSITY = 2.0e4
+#: Densities of air at the sites and altitudes of bridges, kg/m^3; a density
+#: outside gives a RuntimeWarning (:func:`check_air_density` with ``warn``).
+AIR_DENSITY_RANGE = (0.3, 2.0)
+
+
+def check_air_density(value, name: str = "air_density", warn: bool = True) -> float:
+    """A plausible fluid density, kg/m^3.
+
+    Parameters
+    ----------
+    value : float
+    name : str
+        How messages name the value (e.g. ``"[aero] air_density"``).
+    warn : bool
+        Warn (RuntimeWarning) outside :data:`AIR_DENSITY_RANGE`.
+
+    Raises
+    ------
+    ValueError
+        Not a finite number in ``(0, MAX_AIR_DENSITY]``.
+
+    Examples
+    --------
+    >>> check_air_density(1.248)
+    1.248
+    """
+    try:
+        rho = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number (kg/m^3), got {value!r}") from None
+    if not np.isfinite(rho) or not rho > 0:
+        raise ValueError(f"{name} must be positive and finite (kg/m^3), got {value!r}")
+    if rho > MAX_AIR_DENSITY:
+        raise ValueError(f"{name} = {rho:g} kg/m^3 is not the density of a fluid (at most "
+                         f"{MAX_AIR_DENSITY:g}; air at sea level is {DEFAULT_AIR_DENSITY} "
+                         f"kg/m^3): check the units")
+    lo, hi = AIR_DENSITY_RANGE
+    if warn and not lo <= rho <= hi:
+        warnings.warn(f"{name} = {rho:g} kg/m^3 is outside the range of air at bridge sites "
+                      f"({lo:g}-{hi:g} kg/m^3; sea level {DEFAULT_AIR_DENSITY}): check the "
+                      f"units if this is not intended", RuntimeWarning, stacklevel=2)
+    return rho
 _ROW = {"H": 0, "P": 1, "A": 2}        # L, D, M
 _AXES = ("h", "p", "alpha")
 # derivative -> (column motion, 'K' displacement or 'C' velocity)
@@ -179,10 +229,8 @@ class AeroelasticModel:
     def __init__(self, system: AssembledSystem, derivatives, air_density: float,
                  formulation: str = "lumped"):
         if not isinstance(system, AssembledSystem):
-            raise TypeError("system must be an AssembledSystem (see structure.assemble)")
-        rho = float(air_density)
-        if not rho > 0:
-            raise ValueError(f"air_density must be positive, got {air_density!r}")
+            raise InputTypeError("system must be an AssembledSystem (see structure.assemble)")
+        rho = check_air_density(air_density, warn=False)
         self.system = system
         self.derivatives: FlutterDerivatives = get_derivatives(derivatives)
         self.air_density = rho
@@ -191,6 +239,11 @@ class AeroelasticModel:
         self.full_patterns = _patterns(system.structure, formulation)
         self.patterns = {k: system.reduce(v) * rho for k, v in self.full_patterns.items()}
         self.full_patterns = {k: v * rho for k, v in self.full_patterns.items()}
+        for k, v in self.patterns.items():
+            if not np.all(np.isfinite(v.data)):
+                raise ValueError(f"the aeroelastic matrices overflow (derivative {k}: rho B^n "
+                                 f"x tributary length is not finite): check air_density "
+                                 f"({rho:g} kg/m^3) and the deck width ({self.width:g} m)")
         self._kinds = {k: derivative_layout(k)[2] for k in DERIVATIVE_NAMES}
 
     def reduced_frequency(self, U, omega):

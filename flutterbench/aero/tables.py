@@ -57,9 +57,17 @@ LAYOUTS = ("named", "paper-macro")
 OUT_OF_RANGE = ("warn-clamp", "clamp", "error", "extrapolate")
 #: Derivatives of the paper macro's DRV(RU, 1..8), in column order after U/fB.
 PAPER_MACRO_COLUMNS = ("A1", "A2", "A3", "A4", "H1", "H2", "H3", "H4")
-#: Accepted headers of the first (reduced velocity) column, compared in lower case.
-REDUCED_VELOCITY_HEADERS = ("u/fb", "u/(fb)", "u/(f*b)", "u/f/b", "ur", "u_r", "vr", "v_r",
-                            "reduced_velocity", "reduced velocity", "reduced-velocity")
+#: Headers of the first column that write the reduced velocity as U over f
+#: times a width, compared in lower case without blanks; the case of the
+#: ``b`` decides: ``U/fB`` (capital B) is U/(fB) on the full width B,
+#: ``U/fb`` (small b) is U/(fb) on the half width b = B/2.
+WIDTH_HEADERS = ("u/fb", "u/(fb)", "u/(f*b)", "u/f/b", "u/(bf)", "u/(b*f)")
+#: Other accepted headers of the first column (U/(fB)), compared in lower case.
+REDUCED_VELOCITY_HEADERS = ("ur", "u_r", "vr", "v_r", "reduced_velocity", "reduced velocity",
+                            "reduced-velocity")
+#: Largest magnitude accepted for a tabulated derivative: measured values are
+#: of order 0.01-100; larger ones are typing or unit errors (and 1e300 overflows).
+MAX_DERIVATIVE = 1.0e8
 _INDEX = {n: j for j, n in enumerate(DERIVATIVE_NAMES)}
 _META_KEYS = ("convention", "name", "source")
 
@@ -114,6 +122,12 @@ def _validate_samples(ur, values, where, lines=None):
         j, i = np.argwhere(nonfinite)[0]
         raise DerivativeTableError(f"{where}: {at(i)}: {DERIVATIVE_NAMES[j]} is not finite "
                                    f"({values[j, i]})")
+    huge = np.abs(values) > MAX_DERIVATIVE
+    if huge.any():
+        j, i = np.argwhere(huge)[0]
+        raise DerivativeTableError(
+            f"{where}: {at(i)}: {DERIVATIVE_NAMES[j]} = {values[j, i]:g} is not a plausible "
+            f"flutter derivative (|value| <= {MAX_DERIVATIVE:g})")
 
 
 class TabulatedDerivatives(FlutterDerivatives):
@@ -137,6 +151,8 @@ class TabulatedDerivatives(FlutterDerivatives):
     name, source : str
     path : str or Path, optional
         The file the samples came from (for messages).
+    layout : {'', 'named', 'paper-macro'}
+        The file layout the samples were read in ('' if not from a file).
 
     Raises
     ------
@@ -153,12 +169,17 @@ class TabulatedDerivatives(FlutterDerivatives):
     """
 
     name = "table"
+    kind = "table"
 
     def __init__(self, reduced_velocity, values, convention="full-width", *,
                  out_of_range: str = "warn-clamp", name: str | None = None,
-                 source: str = "", path=None, _lines=None):
+                 source: str = "", path=None, layout: str = "", _lines=None):
         super().__init__(convention)
         self.path = None if path is None else Path(path)
+        if layout and layout not in LAYOUTS:
+            raise ValueError(f"layout must be one of {', '.join(map(repr, LAYOUTS))} (or '' "
+                             f"for a table not read from a file), got {layout!r}")
+        self.layout = layout
         where = f"derivative table {str(self.path)!r}" if self.path else "derivative table"
         ur = np.array(reduced_velocity, dtype=float)
         vals = self._values_array(values, ur.shape[-1] if ur.ndim else 1, where)
@@ -239,6 +260,11 @@ class TabulatedDerivatives(FlutterDerivatives):
         """The samples in a convention: ``{name: values (n,)}`` for all 18 derivatives."""
         v = convert(self._values, "full-width", convention)
         return dict(zip(DERIVATIVE_NAMES, v))
+
+    def _describe(self):
+        return {"path": "" if self.path is None else str(self.path), "layout": self.layout,
+                "out_of_range": self.out_of_range,
+                "table_derivatives": ",".join(self.nonzero())}
 
     def nonzero(self) -> tuple:
         """Names of the derivatives that are nonzero at some sample."""
@@ -354,11 +380,12 @@ def _parse_named(rows, where):
             f"{where}: line {line0} is numeric, but the 'named' layout needs a header row "
             f"(U/fB, then derivative names such as H1, A2); for the paper macro's "
             f"positional drv.txt (U/fB A1 A2 A3 A4 H1 H2 H3 H4) pass layout='paper-macro'")
-    if header[0].lower() not in REDUCED_VELOCITY_HEADERS:
+    width = reduced_velocity_width(header[0])
+    if width is None:
         raise DerivativeTableError(
             f"{where}: line {line0}: the first column must be the reduced velocity U/(fB), "
-            f"headed one of {', '.join(REDUCED_VELOCITY_HEADERS)} (any case); got "
-            f"{header[0]!r}")
+            f"headed U/fB (also U/(fB), U/(f*B), {', '.join(REDUCED_VELOCITY_HEADERS)}; "
+            f"U/fb with a small b is U/(fb) on the half width); got {header[0]!r}")
     names, first_col = [], {}
     for k, h in enumerate(header[1:], start=2):
         if not h:
@@ -387,7 +414,23 @@ def _parse_named(rows, where):
         ur.append(_number(fields[0], where, number, repr(header[0])))
         cols.append([_number(f, where, number, n) for f, n in zip(fields[1:], names)])
         lines.append(number)
-    return np.array(ur), names, np.array(cols).reshape(len(ur), len(names)), lines
+    return (np.array(ur), names, np.array(cols).reshape(len(ur), len(names)), lines,
+            (header[0], width))
+
+
+def reduced_velocity_width(header: str):
+    """Which width a first-column header divides by: ``'B'`` (full width,
+    U/(fB)), ``'b'`` (half width, U/(fb)) or None (not a reduced velocity).
+
+    >>> [reduced_velocity_width(h) for h in ("U/fB", "U/(f*b)", "Ur", "K")]
+    ['B', 'b', 'B', None]
+    """
+    compact = "".join(str(header).split())
+    if compact.lower() in WIDTH_HEADERS:
+        return "b" if "b" in compact else "B"
+    if str(header).strip().lower() in REDUCED_VELOCITY_HEADERS:
+        return "B"
+    return None
 
 
 def _parse_paper_macro(rows, where):
@@ -411,7 +454,8 @@ def _parse_paper_macro(rows, where):
         labels = ("U/fB",) + PAPER_MACRO_COLUMNS
         vals = [_number(f, where, number, n) for f, n in zip(fields, labels)]
         ur.append(vals[0]); cols.append(vals[1:]); lines.append(number)
-    return np.array(ur), list(PAPER_MACRO_COLUMNS), np.array(cols).reshape(len(ur), 8), lines
+    return (np.array(ur), list(PAPER_MACRO_COLUMNS), np.array(cols).reshape(len(ur), 8), lines,
+            ("U/fB", "B"))
 
 
 def load_derivative_table(path, convention=None, layout: str = "named",
@@ -470,11 +514,23 @@ def load_derivative_table(path, convention=None, layout: str = "named",
     conv = convention or declared or get_convention(
         "paper" if layout == "paper-macro" else "full-width")
     parse = _parse_named if layout == "named" else _parse_paper_macro
-    ur, names, cols, lines = parse(rows, where)
+    ur, names, cols, lines, (header, width) = parse(rows, where)
+    if width == "b":
+        if convention is None and declared is None:
+            raise DerivativeTableError(
+                f"{where}: the first column {header!r} is the half-width reduced velocity "
+                f"U/(fb), b = B/2: declare the normalisation of the derivative values "
+                f"(a '# convention: half-width' line, or convention='half-width' / "
+                f"'full-width' / 'paper'), it cannot be assumed")
+        warnings.warn(f"{where}: the first column {header!r} is the half-width reduced "
+                      f"velocity U/(fb), b = B/2; converted to U/(fB) = U/(fb) / 2 (values "
+                      f"{ur[0]:g}-{ur[-1]:g} -> {ur[0] / 2:g}-{ur[-1] / 2:g}); derivative "
+                      f"values read in convention {conv.name!r}", RuntimeWarning, stacklevel=2)
+        ur = ur / 2
     values = {n: cols[:, k] for k, n in enumerate(names)}
     return TabulatedDerivatives(
         ur, values, conv, out_of_range=out_of_range, name=name or meta.get("name"),
-        source=meta.get("source", ""), path=path, _lines=lines)
+        source=meta.get("source", ""), path=path, layout=layout, _lines=lines)
 
 
 # --------------------------------------------------------------------------- writing

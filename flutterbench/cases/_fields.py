@@ -82,7 +82,9 @@ class Fields:
             what = f"{size} numbers" if size else "a list of numbers"
             raise self.error(f"{name} must be {what}, got {v!r}")
         if minimum == "non-negative" and any(x < 0 for x in v):
-            raise self.error(f"{name} must be non-negative, got {v:g}")
+            k = next(k for k, x in enumerate(v) if x < 0)
+            raise self.error(f"{name} must be non-negative numbers, got {v!r} (entry {k} is "
+                             f"{v[k]!r})")
         return tuple(float(x) for x in v)
 
     def string(self, table, key, where, default=None, choices=None) -> str:

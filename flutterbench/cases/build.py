@@ -15,7 +15,8 @@ from .case import Case
 
 def build_problem(case, *, n_modes: int = 10, formulation: str = "lumped",
                   derivatives=None, damping_ratio="case", damping_fit: str = "least-squares",
-                  damping_form: str = "rayleigh", damping_modes=None) -> FlutterProblem:
+                  damping_form: str = "rayleigh", damping_modes=None,
+                  derivative_options=None) -> FlutterProblem:
     """Assemble a flutter problem from a case (a :class:`Case`, a name or a TOML path).
 
     Parameters
@@ -26,7 +27,11 @@ def build_problem(case, *, n_modes: int = 10, formulation: str = "lumped",
     formulation : {'lumped', 'consistent'}
         Aeroelastic matrix formulation.
     derivatives : FlutterDerivatives or str, optional
-        Overrides the case's derivative set.
+        Overrides the case's derivative set (and its table options).
+    derivative_options : dict, optional
+        Table options (``convention``, ``layout``, ``out_of_range``) for
+        ``derivatives``, or, without ``derivatives``, over the case's own
+        table options.  Refused for a named set such as ``'theodorsen'``.
     damping_ratio : float, None or 'case'
         Modal damping ratio for every fitted mode; ``'case'`` takes the
         case's own (``[damping] ratio``), None means undamped.
@@ -48,16 +53,19 @@ def build_problem(case, *, n_modes: int = 10, formulation: str = "lumped",
         case = get_case(case)
     if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) or n_modes < 1:
         raise ValueError(f"n_modes must be a positive integer, got {n_modes!r}")
+    if derivatives is not None or derivative_options:
+        spec = case.derivatives if derivatives is None else derivatives
+        opts = dict(case.derivative_options) if derivatives is None else {}
+        opts.update(derivative_options or {})
+        case = case.with_derivatives(spec, **opts)
+    # the derivative set first: a bad table is reported before the costly modes
+    derivative_set = get_derivatives(case.derivatives, **case.derivative_options)
     system = assemble(case.structure, case.mass_kind)
     if n_modes > system.n_dofs - 2:
         raise ValueError(f"n_modes={n_modes} exceeds what the model's "
                          f"{system.n_dofs} DOFs allow")
     modes = natural_modes(system, int(n_modes))
-    if derivatives is not None:
-        case = case.with_derivatives(derivatives)
-    aero = AeroelasticModel(system, get_derivatives(case.derivatives,
-                                                    **case.derivative_options),
-                            case.air_density, formulation)
+    aero = AeroelasticModel(system, derivative_set, case.air_density, formulation)
     ratio = case.damping_ratio if damping_ratio == "case" else damping_ratio
     damping = None
     if ratio is not None:

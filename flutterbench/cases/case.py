@@ -4,6 +4,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from ..aero.matrices import check_air_density
 from ..structure import Structure
 
 
@@ -43,9 +44,7 @@ class Case:
     derivative_options: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        rho = float(self.air_density)
-        if not rho > 0:
-            raise ValueError(f"air_density must be positive, got {self.air_density!r}")
+        check_air_density(self.air_density, warn=False)
         if self.damping_ratio is not None and not 0 <= float(self.damping_ratio) < 1:
             raise ValueError(
                 f"damping ratio must be in [0, 1), got {self.damping_ratio!r}")

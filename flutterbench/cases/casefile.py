@@ -39,9 +39,13 @@ Unreadable files, invalid TOML, unknown and missing keys and bad values raise
 from __future__ import annotations
 
 import tomllib
+import warnings
 from pathlib import Path
 
+from ..aero.conventions import CONVENTIONS
 from ..aero.derivatives import NAMED_SETS
+from ..aero.matrices import DEFAULT_AIR_DENSITY, check_air_density
+from ..aero.tables import LAYOUTS, OUT_OF_RANGE, load_derivative_table
 from ..structure import Section
 from ._fields import CaseFileError, Fields
 from .case import Case
@@ -50,6 +54,9 @@ from .frame import build_frame
 
 DEFAULT_EA_FACTOR = 1.0e3  # EA = 1e3 x max(EI)/m^2 when not given (see docs)
 MASS_KINDS = ("lumped", "consistent")
+#: Radius of gyration of a deck section over its width, sqrt(I_m / m) / B,
+#: outside which a case file warns (bridge decks: about 0.2-0.5).
+GYRATION_RANGE = (0.05, 2.0)
 _TOP = ("name", "description", "mass_kind", "deck", "frame", "aero", "damping")
 _SECTION = ("EI_vertical", "EI_lateral", "GJ", "mass", "mass_moment")
 
@@ -63,7 +70,9 @@ def _read(path: Path) -> dict:
     except UnicodeDecodeError:
         raise CaseFileError(f"{path}: invalid TOML: the file is not UTF-8 text") from None
     except tomllib.TOMLDecodeError as exc:
-        raise CaseFileError(f"{path}: invalid TOML: {exc}") from None
+        hint = (" (a derivative table? give it with --derivatives or [aero] derivatives)"
+                if path.suffix.lower() in (".csv", ".txt", ".dat") else "")
+        raise CaseFileError(f"{path}: invalid TOML{hint}: {exc}") from None
 
 
 def _deck(f: Fields, deck, name, description):
@@ -78,10 +87,22 @@ def _deck(f: Fields, deck, name, description):
                        f"= {ea:.3g} N assumed",)
     section = Section(EA=ea, EI_y=vals["EI_vertical"], EI_z=vals["EI_lateral"],
                       GJ=vals["GJ"], mass=vals["mass"], mass_moment=vals["mass_moment"])
-    st = uniform_deck(f.number(deck, "span", "deck"), f.integer(deck, "elements", "deck", 2),
-                      f.number(deck, "width", "deck"), section,
-                      f.string(deck, "supports", "deck", "simply-supported", SUPPORTS),
-                      name=name, description=description, assumptions=assumptions)
+    width = f.number(deck, "width", "deck")
+    gyration = (vals["mass_moment"] / vals["mass"]) ** 0.5 / width
+    if not GYRATION_RANGE[0] <= gyration <= GYRATION_RANGE[1]:
+        warnings.warn(f"{f.path}: [deck.section] the radius of gyration sqrt(mass_moment / "
+                      f"mass) is {gyration:.3g} x the deck width (bridge decks: "
+                      f"{GYRATION_RANGE[0]:g}-{GYRATION_RANGE[1]:g}): check that mass (kg/m) "
+                      f"and mass_moment (kg m^2/m) are not swapped or in other units",
+                      RuntimeWarning, stacklevel=2)
+    span = f.number(deck, "span", "deck")
+    elements = f.integer(deck, "elements", "deck", 2)
+    supports = f.string(deck, "supports", "deck", "simply-supported", SUPPORTS)
+    try:
+        st = uniform_deck(span, elements, width, section, supports, name=name,
+                          description=description, assumptions=assumptions)
+    except ValueError as exc:  # span, width or elements out of range: name the table
+        raise f.error(f"[deck] {exc}") from None
     return st, assumptions
 
 
@@ -89,6 +110,8 @@ _AERO = ("air_density", "derivatives", "derivative_convention", "derivative_layo
          "out_of_range")
 _DERIVATIVE_OPTIONS = (("derivative_convention", "convention"), ("derivative_layout", "layout"),
                        ("out_of_range", "out_of_range"))
+_DERIVATIVE_CHOICES = {"derivative_convention": tuple(CONVENTIONS),
+                       "derivative_layout": LAYOUTS, "out_of_range": OUT_OF_RANGE}
 
 
 def _derivatives(f: Fields, aero, path):
@@ -96,15 +119,37 @@ def _derivatives(f: Fields, aero, path):
     derivatives = aero.get("derivatives", "theodorsen")
     if not isinstance(derivatives, str) or not derivatives:
         raise f.error(f"[aero] derivatives must be one of {', '.join(NAMED_SETS)} "
-                      f"or the path of a CSV file")
-    options = {opt: f.string(aero, key, "aero") for key, opt in _DERIVATIVE_OPTIONS
-               if key in aero}
+                      f"or the path of a CSV file, got {derivatives!r}")
+    options = {opt: f.string(aero, key, "aero", choices=_DERIVATIVE_CHOICES[key])
+               for key, opt in _DERIVATIVE_OPTIONS if key in aero}
     if derivatives.lower() in NAMED_SETS:
+        given = [key for key, _ in _DERIVATIVE_OPTIONS if key in aero]
+        if given:
+            one = len(given) == 1
+            raise f.error(f"[aero] {', '.join(given)} appl{'ies' if one else 'y'} to derivative "
+                          f"tables only, but derivatives = {derivatives!r} is a closed-form "
+                          f"set: remove {'it' if one else 'them'} or give a table file")
         return derivatives.lower(), options
     p = (path.parent / derivatives).resolve()
     if not p.is_file():
-        raise f.error(f"[aero] derivatives file {p} not found")
+        what = "is a directory, not a file" if p.is_dir() else "not found"
+        raise f.error(f"[aero] derivatives file {p} {what} (relative paths are relative to "
+                      f"the case file; or one of {', '.join(NAMED_SETS)})")
+    try:  # parse it now: a bad table is reported with the case file and the key
+        with warnings.catch_warnings():  # (its warnings come when the problem is built)
+            warnings.simplefilter("ignore")
+            load_derivative_table(p, **options)
+    except ValueError as exc:
+        raise f.error(f"[aero] derivatives: {exc}") from None
     return p, options
+
+
+def _air_density(f: Fields, aero) -> float:
+    rho = f.number(aero, "air_density", "aero", default=DEFAULT_AIR_DENSITY)
+    try:
+        return check_air_density(rho, "[aero] air_density")
+    except ValueError as exc:
+        raise f.error(str(exc)) from None
 
 
 def load_case_file(path) -> Case:
@@ -138,7 +183,7 @@ def load_case_file(path) -> Case:
         assumptions = ()
         st = build_frame(f, data["frame"], name, description)
     aero = f.keys(data.get("aero", {}), "aero", (), _AERO)
-    rho = f.number(aero, "air_density", "aero", default=1.225)
+    rho = _air_density(f, aero)
     ratio = None
     if "damping" in data:
         damping = f.keys(data["damping"], "damping", ("ratio",))

@@ -4,6 +4,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..structure import Beam, Section, Structure
+from ..structure.assembly import check_model_size
+from ..structure.model import MAX_COORDINATE
 
 SUPPORTS = ("simply-supported", "clamped", "clamped-pinned")
 
@@ -41,10 +43,16 @@ def uniform_deck(span: float, elements: int, width: float, section: Section,
     if isinstance(elements, bool) or int(elements) != elements or elements < 2:
         raise ValueError(f"elements must be an integer >= 2, got {elements!r}")
     elements = int(elements)
-    if not float(span) > 0:
-        raise ValueError(f"span must be positive, got {span!r}")
-    if not float(width) > 0:
-        raise ValueError(f"width must be positive, got {width!r}")
+    for key, v in (("span", span), ("width", width)):
+        if not (np.isfinite(float(v)) and float(v) > 0):
+            raise ValueError(f"{key} must be positive and finite, got {v!r}")
+        if float(v) > MAX_COORDINATE:
+            raise ValueError(f"{key} = {float(v):g} m is not a plausible bridge dimension (at "
+                             f"most {MAX_COORDINATE:g} m): lengths are in metres")
+    if float(span) / elements <= 1e-9 * max(float(span), 1.0):  # Structure's zero length
+        raise ValueError(f"span = {float(span):g} m is too short for {elements} elements "
+                         f"(of {float(span) / elements:.3g} m): lengths are in metres")
+    check_model_size(elements + 1, elements, "the deck")
     if supports not in SUPPORTS:
         raise ValueError(f"supports must be one of {', '.join(SUPPORTS)}; got {supports!r}")
     x = np.linspace(0.0, float(span), elements + 1)

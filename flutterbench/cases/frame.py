@@ -37,6 +37,7 @@ import numpy as np
 from ..structure import (
     COMPONENTS, Beam, PointMass, RigidLink, Section, Spring, Structure, Truss,
 )
+from ..structure.assembly import check_model_size
 from ._fields import Fields
 
 KEYS = ("nodes", "sections", "beams", "trusses", "point_masses", "springs", "rigid_links",
@@ -97,6 +98,19 @@ def _supports(f: Fields, frame, n):
     return out
 
 
+def _check_size(f: Fields, frame, n_nodes):
+    """Refuse, before building them, more elements than memory can assemble."""
+    count = 0
+    for key in ("beams", "trusses"):
+        for t, _ in _entries(f, frame, key):
+            nodes = t.get("nodes")
+            count += max(len(nodes) - 1, 0) if isinstance(nodes, list) else 0
+    try:
+        check_model_size(n_nodes, count, "the frame")
+    except ValueError as exc:
+        raise f.error(f"[frame] {exc}") from None
+
+
 def build_frame(f: Fields, frame, name, description, assumptions=()) -> Structure:
     """A :class:`Structure` from the ``[frame]`` table (see the module docstring)."""
     f.keys(frame, "frame", ("nodes",), KEYS[1:])
@@ -110,6 +124,7 @@ def build_frame(f: Fields, frame, name, description, assumptions=()) -> Structur
     if not np.all(np.isfinite(X)):
         raise f.error("[frame] nodes must have finite coordinates")
     n = len(X)
+    _check_size(f, frame, n)
     sections = _sections(f, frame)
     elements = []
     for t, where in _entries(f, frame, "beams"):
@@ -137,24 +152,49 @@ def build_frame(f: Fields, frame, name, description, assumptions=()) -> Structur
         f.keys(t, where, ("node", "stiffness"))
         springs.append(Spring(_node(f, t["node"], where, "node", n),
                               f.numbers(t, "stiffness", where, 6, "non-negative")))
-    links = []
-    for t, where in _entries(f, frame, "rigid_links"):
-        f.keys(t, where, ("master", "slave"))
-        master = _node(f, t["master"], where, "master", n)
-        slaves = t["slave"] if isinstance(t["slave"], list) else [t["slave"]]
-        links += [RigidLink(master, _node(f, s, where, "slave", n)) for s in slaves]
+    supports = _supports(f, frame, n)
+    links = _rigid_links(f, frame, n, supports)
     deck = frame.get("deck_nodes", list(range(n)))
     if not isinstance(deck, list):
         raise f.error("[frame] deck_nodes must be a list of node indices")
     deck = tuple(_node(f, d, "frame", "deck_nodes", n) for d in deck)
     symmetry = (f.number(frame, "symmetry_x", "frame", None)
                 if "symmetry_x" in frame else None)
+    width = f.number(frame, "deck_width", "frame", default=1.0)
     try:
         return Structure(
-            nodes=X, elements=tuple(elements), supports=_supports(f, frame, n),
+            nodes=X, elements=tuple(elements), supports=supports,
             point_masses=tuple(masses), springs=tuple(springs), rigid_links=tuple(links),
-            deck_nodes=deck, deck_width=f.number(frame, "deck_width", "frame", default=1.0),
-            symmetry_x=symmetry, name=name, description=description,
-            assumptions=tuple(assumptions))
-    except (ValueError, TypeError) as exc:
+            deck_nodes=deck, deck_width=width, symmetry_x=symmetry, name=name,
+            description=description, assumptions=tuple(assumptions))
+    except ValueError as exc:  # (InputTypeError too; a plain TypeError is a bug)
         raise f.error(f"[frame] {exc}") from None
+
+
+def _rigid_links(f: Fields, frame, n, supports):
+    """The ``[[frame.rigid_links]]``, checked here so that errors name the entry."""
+    links, master_of = [], {}
+    for t, where in _entries(f, frame, "rigid_links"):
+        f.keys(t, where, ("master", "slave"))
+        master = _node(f, t["master"], where, "master", n)
+        slaves = t["slave"] if isinstance(t["slave"], list) else [t["slave"]]
+        for s in slaves:
+            s = _node(f, s, where, "slave", n)
+            if s == master:
+                raise f.error(f"[{where}] slave {s} is its own master")
+            if s in master_of:
+                raise f.error(f"[{where}] node {s} is already the slave of node "
+                              f"{master_of[s][0]} ([{master_of[s][1]}])")
+            if s in supports:
+                raise f.error(f"[{where}] slave node {s} also has supports ([frame.supports] "
+                              f"{s}): support its master instead")
+            master_of[s] = (master, where)
+            links.append(RigidLink(master, s))
+    for s, (m, where) in master_of.items():
+        seen = {s}
+        while m in master_of:
+            if m in seen:
+                raise f.error(f"[{where}] rigid links form a cycle through node {s}")
+            seen.add(m)
+            m = master_of[m][0]
+    return links

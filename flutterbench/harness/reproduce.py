@@ -16,8 +16,11 @@ others still run.
 from __future__ import annotations
 
 import logging
+import os
 import sys
+import tempfile
 import traceback
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -77,6 +80,71 @@ def _time_history_files(cfg):
 
 PARTS = {"table1": _part_table1, "table2": _part_table2}
 
+#: The derivative overrides the parts read (``case key -> parts using it``):
+#: ``dongting`` the Fig. 15 curves, ``humen`` the Fig. 21 curves for both wind
+#: angles, ``humen@0`` / ``humen@3`` for one.
+DERIVATIVE_OVERRIDES = {"dongting": ("dongting_text",), "humen": ("table4",),
+                        "humen@0": ("table4",), "humen@3": ("table4",)}
+
+
+def check_derivative_overrides(overrides, parts=None, name="derivative_overrides") -> dict:
+    """Check every derivative override before any part runs.
+
+    Parameters
+    ----------
+    overrides : dict
+        ``case key -> table path`` (keys of :data:`DERIVATIVE_OVERRIDES`).
+    parts : sequence of str, optional
+        The parts to run; an override none of them reads gives a RuntimeWarning.
+    name : str
+        How messages name the overrides (the CLI: ``--derivatives``).
+
+    Returns
+    -------
+    dict
+        ``key -> path`` (str), unchanged.
+
+    Raises
+    ------
+    ValueError
+        An unknown key (the message lists the valid ones), a file that does
+        not exist or a table that cannot be read (the table's own message).
+    """
+    from ..aero import load_derivative_table  # noqa: PLC0415
+    out = {}
+    for key, path in dict(overrides or {}).items():
+        if key not in DERIVATIVE_OVERRIDES:
+            raise ValueError(f"{name} {key}={path}: unknown case key {key!r}; valid: "
+                             f"{', '.join(DERIVATIVE_OVERRIDES)}")
+        p = Path(path)
+        if not p.is_file():
+            what = "is a directory" if p.is_dir() else "does not exist"
+            raise ValueError(f"{name} {key}={path}: the file {what}")
+        try:
+            with warnings.catch_warnings():   # the part warns when it loads the table
+                warnings.simplefilter("ignore")
+                load_derivative_table(p)
+        except ValueError as exc:
+            raise ValueError(f"{name} {key}={path}: {exc}") from None
+        if parts is not None and not set(DERIVATIVE_OVERRIDES[key]) & set(parts):
+            warnings.warn(f"the derivative override {key}={path} is not used: it is read by "
+                          f"part {', '.join(DERIVATIVE_OVERRIDES[key])}, which is not run",
+                          RuntimeWarning, stacklevel=2)
+        out[key] = str(path)
+    return out
+
+
+def _check_out_dir(out: Path) -> None:
+    """Create the output folder and check that it is writable, before any part runs."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".check.", dir=out)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise OSError(exc.errno, f"cannot write the output folder {out}: "
+                                 f"{exc.strerror or exc}") from None
+
 
 def register_part(name, fn):
     """Add a reproduction part (used by the bridge modules)."""
@@ -95,14 +163,18 @@ def reproduce(out_dir="reproduced", only=None, quick=False, derivative_overrides
     quick : bool
         Reduced sweeps (for tests).
     derivative_overrides : dict, optional
-        ``case name -> CSV path`` for the rows that need measured derivatives.
+        ``case key -> CSV path`` for the rows that need measured derivatives
+        (keys of :data:`DERIVATIVE_OVERRIDES`); all are checked before the
+        first part runs (:func:`check_derivative_overrides`).
     """
     _load_parts()
     names = list(PARTS) if not only else list(only)
     unknown = [n for n in names if n not in PARTS]
     if unknown:
         raise ValueError(f"unknown part(s) {', '.join(unknown)}; valid: {', '.join(PARTS)}")
+    derivative_overrides = check_derivative_overrides(derivative_overrides, names)
     out = Path(out_dir)
+    _check_out_dir(out)
     cfg = RunConfig(quick=quick)
     tables, failures = [], {}
     bar = _bar(len(names), progress)
@@ -168,4 +240,5 @@ def _load_parts():
                 raise
 
 
-__all__ = ["PARTS", "PartResult", "Table", "register_part", "reproduce"]
+__all__ = ["DERIVATIVE_OVERRIDES", "PARTS", "PartResult", "Table", "check_derivative_overrides",
+           "register_part", "reproduce"]

@@ -60,12 +60,19 @@ def decode(ds: xr.Dataset) -> xr.Dataset:
 def save_result(ds: xr.Dataset, path) -> Path:
     """Write a result to netCDF atomically (temporary file, then rename)."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    except OSError as exc:  # name the user's path, not the temporary file
+        raise OSError(exc.errno, f"cannot write the result {path}: {exc.strerror}") from None
     os.close(fd)
     try:
         encode(ds).to_netcdf(tmp, engine="netcdf4")
         os.replace(tmp, path)
+    except OSError as exc:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise OSError(exc.errno, f"cannot write the result {path}: {exc.strerror}") from None
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)

@@ -21,7 +21,8 @@ import warnings
 from importlib.metadata import entry_points
 from typing import ClassVar
 
-import numpy as np
+from ..errors import InputTypeError
+from .speeds import check_wind_speeds, speed_range  # noqa: F401  (re-exported)
 
 ENTRY_POINT_GROUP = "flutterbench.solvers"
 
@@ -74,8 +75,8 @@ class Solver:
         valid = self.option_names()
         for k in options:
             if k not in valid:
-                raise TypeError(f"solver {self.name!r} has no option {k!r}; "
-                                f"valid options: {', '.join(valid)}")
+                raise InputTypeError(f"solver {self.name!r} has no option {k!r}; "
+                                     f"valid options: {', '.join(valid)}")
         from threadpoolctl import threadpool_limits
         with threadpool_limits(limits=self.blas_threads, user_api="blas"):
             return self.solve(problem, **options)
@@ -143,25 +144,3 @@ def get_solver(name) -> Solver:
 def _load_builtins():
     from .frequency import full_order, multimode, two_mode  # noqa: F401  (register)
     from .time import time_domain  # noqa: F401
-
-
-def check_wind_speeds(wind_speeds) -> np.ndarray:
-    """Validate a sweep: finite, non-negative, strictly increasing, >= 2 values."""
-    U = np.asarray(wind_speeds, dtype=float).ravel()
-    if U.size < 2:
-        raise ValueError("wind_speeds needs at least two values")
-    if not np.all(np.isfinite(U)) or np.any(U < 0):
-        raise ValueError("wind_speeds must be finite and non-negative")
-    if np.any(np.diff(U) <= 0):
-        raise ValueError("wind_speeds must be strictly increasing")
-    return U
-
-
-def speed_range(start: float, stop: float, step: float) -> np.ndarray:
-    """``start, start+step, ..., stop`` (stop included when on the grid)."""
-    if not step > 0:
-        raise ValueError(f"the wind speed step must be positive, got {step!r}")
-    if not stop > start or start < 0:
-        raise ValueError(f"need 0 <= start < stop, got {start!r}:{stop!r}")
-    n = int(np.floor((stop - start) / step + 1e-9)) + 1
-    return start + step * np.arange(n)

@@ -14,12 +14,80 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from .._memory import format_bytes, physical_memory
+from ..errors import ModelSizeError
 from . import elements as el
 from .model import COMPONENTS, Beam, Truss, Structure, component_index
 
 
+#: Peak memory of assembly and natural modes per element, bytes: 144 entries
+#: of K and of M, each a float and two int64 indices, held twice (element
+#: lists and concatenated COO), plus the element objects.  Measured: 13.5 KB
+#: per element on a 100 000-element deck (1.34 GB peak).
+BYTES_PER_ELEMENT = 14_000
+#: Per node (six DOFs): vectors, the constraint map, a few Lanczos vectors.
+BYTES_PER_NODE = 2_000
+
+
+def model_memory(n_nodes: int, n_elements: int) -> int:
+    """Estimated peak bytes to assemble a model and compute its natural modes."""
+    return int(BYTES_PER_ELEMENT * n_elements + BYTES_PER_NODE * n_nodes)
+
+
+def check_model_size(n_nodes: int, n_elements: int, what: str = "the model") -> None:
+    """Refuse a model that cannot be assembled in this machine's memory.
+
+    Called before anything is allocated (by :func:`assemble`, and earlier
+    by the deck and case-file builders, which know the counts first).
+
+    Raises
+    ------
+    ModelSizeError
+        The estimate (:func:`model_memory`) exceeds :func:`physical_memory`;
+        the message gives the counts, the estimate and the memory.
+    """
+    need, have = model_memory(n_nodes, n_elements), physical_memory()
+    if need > have:
+        raise ModelSizeError(
+            f"{what} has {n_elements} elements and {6 * n_nodes} DOFs: assembling it would need "
+            f"about {format_bytes(need)} of memory, more than this machine's "
+            f"{format_bytes(have)}; use fewer elements")
+
+
 class MechanismError(ValueError):
     """The constrained structure can move without straining (singular K)."""
+
+
+class UnstableStructureError(ValueError):
+    """The stiffness (elastic plus geometric) is indefinite: the structure is
+    unstable (buckled) under its prestress."""
+
+
+def compressed_elements(structure: Structure) -> str:
+    """Which elements are in compression, by group: ``"group 'stay' (2 elements,
+    down to -5e+09 N)"``, or '' if none."""
+    groups: dict = {}
+    for k, e in enumerate(structure.elements):
+        force = e.tension if isinstance(e, Truss) else e.axial_force
+        if force < 0:
+            g = groups.setdefault((type(e).__name__, e.group), [0, 0.0, k])
+            g[0] += 1
+            g[1] = min(g[1], force)
+    return "; ".join(f"{kind.lower()} group {group!r} ({n} element{'s' * (n > 1)} from "
+                     f"element {first}, {'tension' if kind == 'Truss' else 'axial force'} "
+                     f"down to {low:.3g} N)"
+                     for (kind, group), (n, low, first) in groups.items())
+
+
+def unstable_message(structure: Structure, n_negative) -> str:
+    """The message of :class:`UnstableStructureError`."""
+    which = compressed_elements(structure)
+    cause = (f"compressed: {which}" if which else
+             "no element is in compression (check for negative stiffness values)")
+    count = f"{n_negative} negative eigenvalue{'s' * (n_negative != 1)}" \
+        if n_negative else "negative eigenvalues"
+    return (f"the structure {structure.name!r} is unstable under its prestress: its stiffness "
+            f"(elastic + geometric) has {count}, a buckled state; {cause}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -68,6 +136,8 @@ def assemble_full(structure: Structure, mass_kind: str = "lumped"):
     """Unconstrained sparse K and M (6 n x 6 n) of a structure."""
     if mass_kind not in ("lumped", "consistent"):
         raise ValueError(f"mass_kind must be 'lumped' or 'consistent', got {mass_kind!r}")
+    check_model_size(structure.n_nodes, len(structure.elements),
+                     f"the structure {structure.name!r}")
     X = structure.nodes
     n = structure.n_dofs
     rows, cols, kv, mv = [], [], [], []
@@ -163,7 +233,8 @@ def _drop_empty(T, K, M):
 
 
 def check_mechanism(K, structure: Structure, dofs, tol=1e-10):
-    """Raise :class:`MechanismError` if the reduced stiffness is singular.
+    """Raise :class:`MechanismError` if the reduced stiffness is singular,
+    :class:`UnstableStructureError` if it is indefinite (a buckled prestress).
 
     Parameters
     ----------
@@ -190,8 +261,16 @@ def check_mechanism(K, structure: Structure, dofs, tol=1e-10):
     s = sp.diags(1 / np.sqrt(d))
     Ks = (s @ K @ s).tocsc()
     try:
-        u = np.abs(spla.splu(Ks, permc_spec="COLAMD").U.diagonal())
-        singular = u.min() < tol * u.max()
+        # symmetric ordering and diagonal pivots: U's diagonal is D of
+        # Ks = L D L^T, whose signs are the signs of the eigenvalues (Sylvester)
+        lu = spla.splu(Ks, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                       options={"SymmetricMode": True})
+        u = lu.U.diagonal()
+        big = np.abs(u).max()
+        singular = np.abs(u).min() < tol * big
+        negative = int(np.count_nonzero(u < -tol * big))
+        if negative and np.array_equal(lu.perm_r, lu.perm_c):
+            raise UnstableStructureError(unstable_message(structure, negative))
     except RuntimeError:  # "Factor is exactly singular"
         singular = True
     if singular:

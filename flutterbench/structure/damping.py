@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from ..errors import InputTypeError
 from .assembly import AssembledSystem
 
 METHODS = ("two-mode", "least-squares")
@@ -150,7 +151,7 @@ def rayleigh_matrix(system, alpha, beta):
     scipy.sparse.csr_matrix, shape (nq, nq), N s/m (N m s/rad)
     """
     if not isinstance(system, AssembledSystem):
-        raise TypeError("system must be an AssembledSystem (see structure.assemble), got "
+        raise InputTypeError("system must be an AssembledSystem (see structure.assemble), got "
                         f"{type(system).__name__}")
     a, b = float(alpha), float(beta)
     if not (np.isfinite(a) and np.isfinite(b)):

@@ -12,7 +12,12 @@ from typing import Mapping
 
 import numpy as np
 
+from ..errors import InputTypeError
+
 COMPONENTS = ("ux", "uy", "uz", "rx", "ry", "rz")
+#: Largest node coordinate and deck width accepted, m (1000 km): larger values
+#: are unit errors, and squared lengths of 1e154 m and more overflow.
+MAX_COORDINATE = 1.0e6
 _COMP_INDEX = {c: i for i, c in enumerate(COMPONENTS)}
 
 
@@ -28,7 +33,7 @@ def component_index(name: str) -> int:
 
 def _finite(name, value):
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a number, got {value!r}")
+        raise InputTypeError(f"{name} must be a number, got {value!r}")
     v = float(value)
     if not np.isfinite(v):
         raise ValueError(f"{name} must be finite, got {value!r}")
@@ -39,7 +44,7 @@ def _vector(name, value, size, allow_negative=False):
     try:
         v = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise TypeError(f"{name} must be {size} numbers, got {value!r}") from None
+        raise InputTypeError(f"{name} must be {size} numbers, got {value!r}") from None
     if v.shape != (size,):
         raise ValueError(f"{name} must have {size} components, got {value!r}")
     if not np.all(np.isfinite(v)) or (not allow_negative and np.any(v < 0)):
@@ -50,13 +55,13 @@ def _vector(name, value, size, allow_negative=False):
 
 def _node_index(name, value):
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name} must be an integer node index, got {value!r}")
+        raise InputTypeError(f"{name} must be an integer node index, got {value!r}")
     return int(value)
 
 
 def _positive(name, value, allow_zero=False):
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a number, got {value!r}")
+        raise InputTypeError(f"{name} must be a number, got {value!r}")
     v = float(value)
     if not np.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
         req = "non-negative" if allow_zero else "positive"
@@ -114,7 +119,8 @@ class Beam:
         object.__setattr__(self, "i", _node_index("Beam.i", self.i))
         object.__setattr__(self, "j", _node_index("Beam.j", self.j))
         if not isinstance(self.section, Section):
-            raise TypeError(f"Beam.section must be a Section, got {type(self.section).__name__}")
+            raise InputTypeError(
+                f"Beam.section must be a Section, got {type(self.section).__name__}")
         v = _vector("Beam.orientation", self.orientation, 3, allow_negative=True)
         if not any(v):
             raise ValueError("Beam.orientation must be a non-zero vector")
@@ -224,6 +230,10 @@ class Structure:
             raise ValueError(f"nodes must have shape (n, 3), got {nodes.shape}")
         if not np.all(np.isfinite(nodes)):
             raise ValueError("nodes contain non-finite coordinates")
+        if np.abs(nodes).max() > MAX_COORDINATE:
+            k = int(np.argmax(np.abs(nodes).max(axis=1)))
+            raise ValueError(f"node {k} at {', '.join(f'{c:g}' for c in nodes[k])} m is beyond "
+                             f"{MAX_COORDINATE:g} m of the origin: coordinates are in metres")
         nodes.setflags(write=False)
         object.__setattr__(self, "nodes", nodes)
         n = len(nodes)
@@ -232,7 +242,7 @@ class Structure:
 
         def check(idx, what):
             if isinstance(idx, bool) or not isinstance(idx, (int, np.integer)):
-                raise TypeError(f"{what} node index must be an integer, got {idx!r}")
+                raise InputTypeError(f"{what} node index must be an integer, got {idx!r}")
             if not 0 <= int(idx) < n:
                 raise ValueError(f"{what} refers to node {idx}, but there are {n} nodes")
 
@@ -240,7 +250,8 @@ class Structure:
         for k, e in enumerate(self.elements):
             what = f"element {k} ({type(e).__name__})"
             if not isinstance(e, (Beam, Truss)):
-                raise TypeError(f"element {k} must be a Beam or Truss, got {type(e).__name__}")
+                raise InputTypeError(
+                    f"element {k} must be a Beam or Truss, got {type(e).__name__}")
             check(e.i, what)
             check(e.j, what)
             d = nodes[e.j] - nodes[e.i]
@@ -262,7 +273,7 @@ class Structure:
             object.__setattr__(self, attr, items)
             for k, item in enumerate(items):
                 if not isinstance(item, kind):
-                    raise TypeError(
+                    raise InputTypeError(
                         f"{attr}[{k}] must be a {kind.__name__}, got {type(item).__name__}")
                 for f in fields:
                     check(getattr(item, f), f"{attr}[{k}] ({kind.__name__}.{f})")
@@ -278,6 +289,9 @@ class Structure:
             check(d, "deck_nodes")
         object.__setattr__(self, "deck_nodes", tuple(int(d) for d in self.deck_nodes))
         object.__setattr__(self, "deck_width", _positive("deck_width", self.deck_width))
+        if self.deck_width > MAX_COORDINATE:
+            raise ValueError(f"deck_width = {self.deck_width:g} m is not a plausible deck width "
+                             f"(at most {MAX_COORDINATE:g} m): lengths are in metres")
         if self.symmetry_x is not None:
             object.__setattr__(self, "symmetry_x", _finite("symmetry_x", self.symmetry_x))
 

@@ -22,7 +22,7 @@ import scipy.linalg as sla
 import scipy.sparse.linalg as spla
 from scipy.spatial import cKDTree
 
-from .assembly import AssembledSystem, assemble
+from .assembly import AssembledSystem, UnstableStructureError, assemble, unstable_message
 from .model import Beam, Structure
 
 LABEL_COMPONENTS = {"LS": 0, "L": 1, "V": 2, "T": 3}
@@ -333,7 +333,8 @@ def natural_modes(structure, n_modes: int = 10, mass_kind: str = "lumped",
     ValueError
         ``n_modes`` not a positive integer or more than the model's modes
         (DOFs with mass); :class:`~.assembly.MechanismError` if the structure
-        is a mechanism.
+        is a mechanism, :class:`~.assembly.UnstableStructureError` if its
+        stiffness is indefinite (buckled under its prestress).
 
     Examples
     --------
@@ -349,6 +350,8 @@ def natural_modes(structure, n_modes: int = 10, mass_kind: str = "lumped",
     if n_modes > system.n_dofs:
         raise ValueError(f"n_modes={n_modes} exceeds the {system.n_dofs} DOFs of the model")
     lam, V = _solve(system.K, system.M, int(n_modes), sigma)
+    if np.any(lam < -1e-8 * np.abs(lam).max()):  # (assemble(check=True) catches it first)
+        raise UnstableStructureError(unstable_message(system.structure, 0))
     gm = np.einsum("ik,ik->k", V, system.M @ V)
     V = V / np.sqrt(gm)
     # sign convention: the largest component (over all DOFs) positive

@@ -1,0 +1,536 @@
+"""A battery of bad inputs (issue 14, item 7, and beyond): each one gives a
+one-line error naming the file, key or option (exit code 2) before any
+computation, or a flagged result (a one-line warning).
+
+Every entry is run through the real command line (``flutterbench.cli.main``)
+and the message is checked for the fragments that name the input and the
+rule.  Plain ``TypeError``s are not user errors: they give a traceback.
+"""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import flutterbench.cases as cases_pkg
+from flutterbench.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+CASE1 = (ROOT / "examples" / "case1.toml").read_text()
+CABLE = (ROOT / "examples" / "taut_cable.toml").read_text()
+
+FRAME = """
+[frame]
+nodes = [[0.0, 0.0, 0.0], [10.0, 0.0, 0.0], [20.0, 0.0, 0.0]]
+[frame.sections.s]
+EA = 1e10
+EI_y = 1e9
+EI_z = 1e9
+GJ = 1e9
+mass = 100.0
+mass_moment = 10.0
+[[frame.beams]]
+nodes = [0, 1, 2]
+section = "s"
+[frame.supports]
+0 = "all"
+"""
+TABLE = "U/fB,H1,A2\n1.0,-1.0,-0.05\n4.0,-4.0,0.1\n8.0,-8.0,0.3\n"
+QUICK = ["--solver", "two-mode", "--speeds", "0:150:50", "--no-progress"]
+
+
+def edit(old, new, text=CASE1):
+    assert old in text, old
+    return text.replace(old, new)
+
+
+def one_line(capsys, argv, kind="error"):
+    """Run the CLI; return its one stderr line (``flutterbench...: <kind>: ...``)."""
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse errors
+        code = exc.code
+    out, err = capsys.readouterr()
+    lines = err.strip().splitlines()
+    assert "Traceback" not in err
+    if kind == "error":
+        assert code == 2, (code, out, err)
+        assert out == "", out
+        assert len(lines) == 1 and ": error: " in lines[0], err
+        return lines[0]
+    assert code == 0, (code, out, err)
+    warn = [ln for ln in lines if ln.startswith("flutterbench: warning: ")]
+    assert warn and len(warn) == len(lines), err
+    return " ".join(warn)
+
+
+@pytest.fixture
+def files(tmp_path):
+    """Write ``{name: text or bytes}`` into tmp_path; paths as strings."""
+    def write(**named):
+        out = {}
+        for name, text in named.items():
+            p = tmp_path / name.replace("_", ".", 1) if "_" in name else tmp_path / name
+            if isinstance(text, bytes):
+                p.write_bytes(text)
+            else:
+                p.write_text(text)
+            out[name] = str(p)
+        return out
+    write.dir = tmp_path
+    return write
+
+
+def test_files_fixture_names(files):
+    f = files(case_toml="x = 1\n")
+    assert f["case_toml"].endswith("case.toml")
+
+
+# --------------------------------------------------------------------- --speeds
+
+@pytest.mark.parametrize("speeds, fragments", [
+    ("0:inf:10", ["--speeds 0:inf:10", "stop must be finite"]),
+    ("0:nan:10", ["--speeds 0:nan:10", "stop must be finite"]),
+    ("0:1e6:1e-3", ["--speeds 0:1e6:1e-3", "1000000001 speeds", "at most 100000",
+                    "7.45 GiB"]),
+    ("0:100:1e-300", ["--speeds 0:100:1e-300", "1e+302 speeds", "at most 100000"]),
+    ("1e300:1e301:1e300", ["--speeds 1e300:1e301:1e300", "above the largest wind speed",
+                           "m/s"]),
+    ("0:100:inf", ["--speeds 0:100:inf", "step must be finite"]),
+    ("0:100:0", ["step must be positive"]),
+    ("0:100:-5", ["step must be positive"]),
+    ("100:0:5", ["need 0 <= start < stop"]),
+    ("-10:100:10", ["need 0 <= start < stop"]),     # a value starting with '-'
+    ("0:100:200", ["has only one speed"]),
+    ("0:100", ["--speeds must be START:STOP:STEP"]),
+    ("a:b:c", ["--speeds must be three numbers"]),
+    ("0:20000:100", ["above the largest wind speed"]),
+])
+def test_bad_speeds(capsys, speeds, fragments):
+    msg = one_line(capsys, ["solve", "case1", "--solver", "two-mode", "--speeds", speeds])
+    for frag in fragments:
+        assert frag in msg, (frag, msg)
+
+
+def test_speeds_refused_before_any_allocation(monkeypatch):
+    """The count is refused from START:STOP:STEP, before an array is made."""
+    from flutterbench.solvers import speeds
+    monkeypatch.setattr(speeds.np, "arange", None)  # would raise TypeError if called
+    with pytest.raises(ValueError, match="1000000001 speeds"):
+        speeds.speed_range(0.0, 1e6, 1e-3)
+
+
+def test_check_wind_speeds_rules():
+    from flutterbench.solvers import check_wind_speeds
+    from flutterbench.solvers.base import check_wind_speeds as from_base
+    assert from_base is check_wind_speeds                  # re-exported for old imports
+    for bad, frag in (([0.0], "at least two"), ([0.0, np.inf], "finite"),
+                      ([0.0, -1.0], "non-negative"), ([0.0, 2.0, 1.0], "strictly increasing"),
+                      ([0.0, 1e5], "above the largest"), (["a", "b"], "numbers"),
+                      (np.arange(100_001.0) * 0.01, "at most 100000")):
+        with pytest.raises(ValueError, match=frag):
+            check_wind_speeds(bad)
+    np.testing.assert_array_equal(check_wind_speeds([0, 10.0]), [0.0, 10.0])
+
+
+# ------------------------------------------------------------ model size, memory
+
+def test_huge_deck_refused_before_allocation(capsys, files, monkeypatch):
+    import flutterbench.cases.deck as deck
+    monkeypatch.setattr(deck, "Beam", None)        # building one element would fail
+    f = files(case_toml=edit("elements = 30", "elements = 10000000"))
+    msg = one_line(capsys, ["modes", f["case_toml"]])
+    for frag in (f["case_toml"], "[deck]", "10000000 elements", "GiB", "use fewer elements"):
+        assert frag in msg, (frag, msg)
+
+
+def test_huge_frame_refused(capsys, files):
+    many = ", ".join(["0, 1"] * 1_200_000)
+    f = files(case_toml=edit("nodes = [0, 1, 2]", f"nodes = [{many}]", FRAME))
+    msg = one_line(capsys, ["modes", f["case_toml"]])
+    assert "[frame]" in msg and "2400001 elements" in msg and "GiB" in msg
+
+
+def test_model_memory_estimate_scales():
+    from flutterbench.structure.assembly import check_model_size, model_memory
+    assert model_memory(31, 30) < 1e6 < model_memory(10**6, 10**6)
+    check_model_size(31, 30)
+    with pytest.raises(ValueError, match="more than this machine"):
+        check_model_size(10**8, 10**8)
+
+
+# ----------------------------------------------------------- case-file values
+
+BAD_CASES = {
+    "air_density_1e300": (edit("air_density = 1.248", "air_density = 1e300"),
+                          ["[aero] air_density", "1e+300", "not the density of a fluid"]),
+    "span_1e300": (edit("span = 300.0", "span = 1e300"),
+                   ["[deck] span", "1e+300 m", "not a plausible"]),
+    "width_1e300": (edit("width = 40.0", "width = 1e300"), ["[deck] width", "not a plausible"]),
+    "span_tiny": (edit("span = 300.0", "span = 1e-12"), ["[deck] span", "too short"]),
+    "convention_beside_theodorsen": (
+        edit('derivatives = "theodorsen"', 'derivatives = "theodorsen"\n'
+             'derivative_convention = "half-width"'),
+        ["[aero] derivative_convention applies to derivative tables only", "theodorsen"]),
+    "out_of_range_beside_theodorsen": (
+        edit('derivatives = "theodorsen"', 'derivatives = "theodorsen"\nout_of_range = "clamp"'),
+        ["[aero] out_of_range applies to derivative tables only"]),
+    "both_beside_theodorsen": (
+        edit('derivatives = "theodorsen"', 'derivatives = "theodorsen"\nout_of_range = "clamp"'
+             '\nderivative_layout = "named"'),
+        ["derivative_layout, out_of_range apply to derivative tables only"]),
+    "convention_misspelt": (
+        edit('derivatives = "theodorsen"', 'derivatives = "t.csv"\n'
+             'derivative_convention = "halfwidth"'),
+        ["[aero] derivative_convention must be one of full-width, half-width, paper"]),
+    "derivatives_not_a_string": (edit('derivatives = "theodorsen"', "derivatives = 3"),
+                                 ["[aero] derivatives must be one of", "got 3"]),
+    "derivatives_a_directory": (edit('derivatives = "theodorsen"', 'derivatives = "."'),
+                                ["[aero] derivatives file", "is a directory"]),
+    "empty_file": ("", ["missing required key 'deck' or 'frame'"]),
+    "elements_negative": (edit("elements = 30", "elements = -3"),
+                          ["[deck] elements must be an integer >= 2, got -3"]),
+    "elements_float": (edit("elements = 30", "elements = 30.5"),
+                       ["[deck] elements must be an integer"]),
+    "damping_percent_over_1": (CASE1 + "\n[damping]\nratio = 5\n", ["[damping] ratio must be in"]),
+}
+
+
+@pytest.mark.parametrize("name", list(BAD_CASES))
+def test_bad_case_file(capsys, files, name):
+    text, fragments = BAD_CASES[name]
+    f = files(case_toml=text, t_csv=TABLE)
+    msg = one_line(capsys, ["modes", f["case_toml"], "-n", "2"])
+    assert msg.count(f["case_toml"]) == 1, msg         # the path once, not twice
+    for frag in fragments:
+        assert frag in msg, (frag, msg)
+
+
+BAD_FRAMES = {
+    "inertia_negative": (FRAME + "[[frame.point_masses]]\nnode = 1\nmass = 5.0\n"
+                                 "inertia = [1, -2, 3]\n",
+                         ["[frame.point_masses[0]] inertia must be non-negative",
+                          "[1, -2, 3]", "entry 1 is -2"]),
+    "spring_negative": (FRAME + "[[frame.springs]]\nnode = 2\nstiffness = [1, 1, -1, 1, 1, 1]\n",
+                        ["[frame.springs[0]] stiffness must be non-negative", "entry 2 is -1"]),
+    "support_node_out_of_range": (edit('0 = "all"', '9 = "all"', FRAME),
+                                  ["[frame.supports] key '9' must be a node index"]),
+    "rigid_link_to_itself": (FRAME + "[[frame.rigid_links]]\nmaster = 1\nslave = 1\n",
+                             ["[frame.rigid_links[0]] slave 1 is its own master"]),
+    "rigid_link_twice": (FRAME + "[[frame.rigid_links]]\nmaster = 1\nslave = 2\n"
+                                 "[[frame.rigid_links]]\nmaster = 0\nslave = 2\n",
+                         ["[frame.rigid_links[1]] node 2 is already the slave of node 1"]),
+    "rigid_link_cycle": (FRAME.replace('0 = "all"', '2 = "all"') +
+                         "[[frame.rigid_links]]\nmaster = 1\nslave = 0\n"
+                         "[[frame.rigid_links]]\nmaster = 0\nslave = 1\n",
+                         ["rigid links form a cycle"]),
+    "rigid_slave_supported": (FRAME + "[[frame.rigid_links]]\nmaster = 1\nslave = 0\n",
+                              ["slave node 0 also has supports"]),
+    "coordinates_1e300": (edit("[20.0, 0.0, 0.0]", "[1e300, 0.0, 0.0]", FRAME),
+                          ["[frame]", "node 2", "beyond 1e+06 m"]),
+    "deck_width_zero": (edit("[frame]", "[frame]\ndeck_width = 0.0", FRAME),
+                        ["[frame] deck_width must be positive"]),
+    "truss_tension_text": (FRAME + "[[frame.trusses]]\nnodes = [0, 2]\nEA = 1.0\n"
+                                   "tension = 'high'\n",
+                           ["[frame.trusses[0]] tension must be a number"]),
+}
+
+
+@pytest.mark.parametrize("name", list(BAD_FRAMES))
+def test_bad_frame_file(capsys, files, name):
+    text, fragments = BAD_FRAMES[name]
+    f = files(case_toml=text)
+    msg = one_line(capsys, ["modes", f["case_toml"], "-n", "2"])
+    assert msg.count(f["case_toml"]) == 1, msg
+    for frag in fragments:
+        assert frag in msg, (frag, msg)
+
+
+@pytest.mark.parametrize("command", [["modes"], ["solve", "--solver", "multimode"]])
+def test_buckled_cable(capsys, files, command):
+    """tension = -5e9: the stiffness is indefinite; the message says so and
+    names the compressed group (it used to list modes at 0.0000 Hz)."""
+    f = files(case_toml=edit("tension = 5.0e6", "tension = -5.0e9", CABLE))
+    msg = one_line(capsys, command[:1] + [f["case_toml"]] + command[1:])
+    for frag in ("'taut-cable' is unstable under its prestress", "negative eigenvalue",
+                 "group 'truss'", "20 elements", "-5e+09 N"):
+        assert frag in msg, (frag, msg)
+
+
+def test_one_compressed_stay_on_a_deck(capsys, files):
+    """A single buckled member of a deck frame is found too (the negative
+    eigenvalue is not among the lowest modes by magnitude)."""
+    text = (FRAME.replace("[frame.supports]", "[[frame.trusses]]\nnodes = [0, 2]\nEA = 1e10\n"
+                                              "tension = -5e9\ngroup = 'stay'\n[frame.supports]"))
+    f = files(case_toml=text)
+    msg = one_line(capsys, ["modes", f["case_toml"]])
+    assert "unstable under its prestress" in msg and "group 'stay' (1 element" in msg
+
+
+def test_unstable_detected_in_the_modes_layer():
+    from flutterbench.structure import assemble, natural_modes
+    from flutterbench.structure.assembly import UnstableStructureError
+    case = cases_pkg.load_case_file(ROOT / "examples" / "taut_cable.toml")
+    st = case.structure
+    from dataclasses import replace
+    st = replace(st, elements=tuple(replace(e, tension=-5e9) for e in st.elements))
+    with pytest.raises(UnstableStructureError, match="unstable"):
+        natural_modes(assemble(st, check=False), 4)
+    with pytest.raises(UnstableStructureError):
+        assemble(st)
+
+
+# ------------------------------------------------------- derivative tables, CLI
+
+@pytest.mark.parametrize("table, fragments", [
+    ("U/fB,H1\n1,1e300\n2,1e300\n", ["H1 = 1e+300 is not a plausible flutter derivative"]),
+    ("U/fB,H1\n2,1\n1,2\n", ["strictly increasing", "line 3"]),
+    ("", ["no data"]),
+    ("U/fB,H1\n1,nan\n2,1\n", ["H1 is not finite"]),
+    ("U/fb,H1\n1,1\n2,1\n", ["half-width reduced velocity", "declare"]),
+])
+def test_bad_table_via_cli(capsys, files, table, fragments):
+    f = files(t_csv=table)
+    msg = one_line(capsys, ["solve", "case1", *QUICK, "--derivatives", f["t_csv"]])
+    assert msg.count(f["t_csv"]) == 1, msg
+    for frag in fragments:
+        assert frag in msg, (frag, msg)
+
+
+def test_bad_table_named_in_a_case_file(capsys, files):
+    f = files(t_csv="U/fB,H1\n2,1\n1,2\n",
+              case_toml=edit('derivatives = "theodorsen"', 'derivatives = "t.csv"'))
+    msg = one_line(capsys, ["modes", f["case_toml"]])
+    assert msg.startswith(f"flutterbench: error: {f['case_toml']}: [aero] derivatives: ")
+    assert "strictly increasing" in msg
+
+
+def test_not_utf8_table(capsys, files):
+    f = files(t_csv=b"U/fB,H1\n1,\xff\n")
+    msg = one_line(capsys, ["solve", "case1", *QUICK, "--derivatives", f["t_csv"]])
+    assert "not a text file" in msg
+
+
+@pytest.mark.parametrize("extra, fragments", [
+    (["--derivative-convention", "paper"], ["--derivative-convention", "apply to a derivative "
+                                            "table", "'theodorsen'"]),
+    (["--derivatives-layout", "paper-macro"], ["--derivatives-layout"]),
+    (["--out-of-range", "error"], ["--out-of-range"]),
+    (["--derivatives", "nope.csv"], ["--derivatives nope.csv", "does not exist"]),
+    (["--derivatives", "."], ["--derivatives .", "is a directory"]),
+    (["--derivative-convention", "halfwidth"], ["--derivative-convention", "invalid choice"]),
+])
+def test_table_options_without_a_table(capsys, extra, fragments):
+    msg = one_line(capsys, ["solve", "case1", *QUICK, *extra])
+    for frag in fragments:
+        assert frag in msg, (frag, msg)
+
+
+def test_convention_option_contradicting_the_file(capsys, files):
+    f = files(t_csv="# convention: paper\n" + TABLE)
+    msg = one_line(capsys, ["solve", "case1", *QUICK, "--derivatives", f["t_csv"],
+                            "--derivative-convention", "half-width"])
+    assert "declares convention 'paper'" in msg
+
+
+def test_paper_macro_table_needs_the_layout_option(capsys, files):
+    rows = "1 0.1 -0.02 0.05 0.01 -0.5 -0.1 -0.4 0.2\n8 1.2 -0.6 3.5 -0.03 -4.2 -2.5 -24 0.4\n"
+    f = files(drv_txt=rows)
+    msg = one_line(capsys, ["solve", "case1", *QUICK, "--derivatives", f["drv_txt"]])
+    assert "layout='paper-macro'" in msg
+    assert main(["solve", "case1", *QUICK, "--derivatives", f["drv_txt"],
+                 "--derivatives-layout", "paper-macro", "--out-of-range", "clamp",
+                 "--json"]) == 0
+
+
+# ------------------------------------------------------------- other options
+
+@pytest.mark.parametrize("extra, fragments", [
+    (["--modes", "0"], ["--modes must be a positive integer, got '0'"]),
+    (["--modes", "-2"], ["--modes must be a positive integer"]),
+    (["--modes", "x"], ["--modes must be an integer"]),
+    (["--modes", "2,2"], ["--modes V,T must be two different mode numbers"]),
+    (["--modes", "0,1"], ["--modes V,T must be two different mode numbers >= 1"]),
+    (["--modes", "1,2,3"], ["the pair V,T"]),
+    (["--damping", "1.5"], ["--damping is a modal damping ratio in [0, 1)", "1.5"]),
+    (["--damping", "-0.1"], ["--damping is a modal damping ratio"]),
+    (["--damping", "nan"], ["--damping is a modal damping ratio"]),
+    (["--damping", "x"], ["--damping", "invalid float value"]),
+    (["--damping-modes", "3"], ["--damping-modes must name at least two different modes"]),
+    (["--damping-modes", "0,2"], ["--damping-modes must name at least two different modes"]),
+    (["--damping-modes", "a,b"], ["--damping-modes must be comma-separated"]),
+    (["--damping-modes", "1,2"], ["--damping-modes: there is no damping to shape"]),
+    (["--damping-form", "modified"], ["--damping-form: there is no damping to shape"]),
+    (["--damping", "0", "--damping-fit", "two-mode"], ["--damping-fit: there is no damping"]),
+    (["--tol", "1e-6"], ["flutterbench solve: error: unrecognized arguments: --tol 1e-6"]),
+    (["--solver", "nope"], ["unknown solver 'nope'", "full-order"]),
+    (["--critical-only", "--solver", "multimode"], ["--critical-only"]),
+])
+def test_bad_solve_options(capsys, extra, fragments):
+    argv = ["solve", "case1", "--speeds", "0:150:50", "--no-progress"]
+    if "--solver" not in extra:
+        argv += ["--solver", "two-mode"]
+    msg = one_line(capsys, argv + extra)
+    for frag in fragments:
+        assert frag in msg, (frag, msg)
+
+
+def test_damping_modes_beyond_the_model(capsys, files):
+    f = files(case_toml=FRAME)
+    msg = one_line(capsys, ["solve", f["case_toml"], "--solver", "multimode", "--damping",
+                            "0.01", "--damping-modes", "1,500"])
+    assert "exceeds" in msg and "DOFs" in msg
+
+
+# ----------------------------------------------------------------- -o checks
+
+@pytest.fixture
+def no_computation(monkeypatch):
+    """Fail if the problem is built: errors must come before the computation."""
+    def boom(*a, **k):
+        raise AssertionError("the computation started")
+    monkeypatch.setattr(cases_pkg, "build_problem", boom)
+
+
+@pytest.mark.parametrize("target, fragments", [
+    ("result.txt", ["-o {p}", "netCDF", ".nc"]),
+    ("result", ["-o {p}", "netCDF"]),
+    ("missing/result.nc", ["-o {p}", "missing does not exist"]),
+    ("adir", ["-o {p}", "is a directory"]),
+    ("afile/result.nc", ["-o {p}", "is not a directory"]),
+])
+def test_bad_output_path_before_computing(capsys, files, no_computation, target, fragments):
+    (files.dir / "adir").mkdir()
+    (files.dir / "afile").write_text("x")
+    p = str(files.dir / target)
+    msg = one_line(capsys, ["solve", "case1", *QUICK, "-o", p])
+    assert ".part" not in msg
+    for frag in fragments:
+        assert frag.format(p=p) in msg, (frag, msg)
+
+
+def test_unwritable_output_folder(capsys, no_computation):
+    """/proc refuses new files even to root (where chmod would not)."""
+    if not Path("/proc").is_dir():
+        pytest.skip("no /proc")
+    msg = one_line(capsys, ["solve", "case1", *QUICK, "-o", "/proc/result.nc"])
+    assert "-o /proc/result.nc: cannot write in the folder /proc" in msg
+    assert ".part" not in msg
+
+
+def test_save_result_errors_name_the_path(tmp_path):
+    import flutterbench as fb
+    ds = fb.solve("case1", "two-mode", wind_speeds=[0.0, 150.0])
+    (tmp_path / "d").mkdir()
+    with pytest.raises(OSError) as exc:
+        fb.save_result(ds, tmp_path / "d")
+    assert str(tmp_path / "d") in str(exc.value) and ".part" not in str(exc.value)
+    assert not list(tmp_path.glob(".*part"))
+
+
+# ------------------------------------------------------------- reproduce
+
+@pytest.fixture
+def no_parts(monkeypatch):
+    """Fail if a reproduction part runs."""
+    from flutterbench.harness import reproduce as rep
+    rep._load_parts()
+    for name in list(rep.PARTS):
+        monkeypatch.setitem(rep.PARTS, name, lambda cfg, o: pytest.fail("a part ran"))
+
+
+@pytest.mark.parametrize("item, fragments", [
+    ("dongtin={ok}", ["--derivatives dongtin=", "unknown case key 'dongtin'",
+                      "valid: dongting, humen, humen@0, humen@3"]),
+    ("humen@5={ok}", ["unknown case key 'humen@5'"]),
+    ("humen={unsorted}", ["--derivatives humen=", "strictly increasing"]),
+    ("dongting={missing}", ["--derivatives dongting=", "does not exist"]),
+    ("humen@0={dir}", ["is a directory"]),
+    ("humen", ["--derivatives takes CASE=FILE.csv"]),
+])
+def test_reproduce_overrides_checked_before_any_part(capsys, files, no_parts, item,
+                                                     fragments):
+    f = files(ok_csv=TABLE, unsorted_csv="U/fB,H1\n2,1\n1,2\n")
+    paths = {"ok": f["ok_csv"], "unsorted": f["unsorted_csv"],
+             "missing": str(files.dir / "missing.csv"), "dir": str(files.dir)}
+    msg = one_line(capsys, ["reproduce", "--out", str(files.dir / "out"), "--no-progress",
+                            "--derivatives", item.format(**paths)])
+    for frag in fragments:
+        assert frag in msg, (frag, msg)
+    assert not (files.dir / "out").exists()
+
+
+def test_reproduce_unused_override_is_flagged(capsys, files):
+    f = files(ok_csv=TABLE)
+    msg = one_line(capsys, ["reproduce", "--only", "table1", "--out", str(files.dir / "out"),
+                            "--no-progress", "--derivatives", f"humen={f['ok_csv']}"],
+                   kind="warning")
+    assert "humen=" in msg and "is not used" in msg and "table4" in msg
+
+
+def test_reproduce_unwritable_out(capsys, no_parts):
+    if not Path("/proc").is_dir():
+        pytest.skip("no /proc")
+    msg = one_line(capsys, ["reproduce", "--out", "/proc/out", "--no-progress"])
+    assert "cannot write the output folder /proc/out" in msg
+
+
+# ----------------------------------------------------- flagged, not refused
+
+@pytest.mark.parametrize("text, fragments", [
+    (edit("air_density = 1.248", "air_density = 1248.0"),
+     ["[aero] air_density = 1248 kg/m^3 is outside the range of air"]),
+    (edit("mass_moment = 4.5e6", "mass_moment = 2.0e4").replace("mass = 2.0e4", "mass = 4.5e6"),
+     ["radius of gyration", "swapped"]),
+    (CASE1 + "\n[damping]\nratio = 0.5\n", ["damping ratio 0.5 (50 %)", "percentage"]),
+])
+def test_implausible_values_are_flagged(capsys, files, text, fragments):
+    f = files(case_toml=text)
+    msg = one_line(capsys, ["solve", f["case_toml"], *QUICK], kind="warning")
+    for frag in fragments:
+        assert frag in msg, (frag, msg)
+
+
+# ------------------------------------------------ TypeError: bugs stay bugs
+
+def test_a_genuine_type_error_gives_a_traceback(monkeypatch):
+    def bug(*a, **k):
+        return None + 1
+    monkeypatch.setattr(cases_pkg, "get_case", bug)
+    with pytest.raises(TypeError):
+        main(["solve", "case1", *QUICK])
+
+
+def test_user_type_errors_are_value_errors():
+    from flutterbench.errors import InputTypeError
+    from flutterbench.structure import Beam, PointMass
+    with pytest.raises(InputTypeError):
+        Beam(0, 1, "not a section")
+    with pytest.raises(ValueError, match="PointMass.mass must be a number"):
+        PointMass(0, "heavy")
+    import flutterbench as fb
+    with pytest.raises(ValueError, match="has no option 'tol2'"):
+        fb.solve("case1", "two-mode", tol2=1)
+    from flutterbench.aero import get_derivatives
+    with pytest.raises(ValueError, match="unknown derivative option"):
+        get_derivatives("theodorsen", aproximation="jones")
+    with pytest.raises(ValueError, match="apply to derivative tables only"):
+        get_derivatives("theodorsen", convention="paper")
+    with pytest.raises(ValueError, match="cannot be applied to an existing derivative set"):
+        get_derivatives(get_derivatives("theodorsen"), out_of_range="clamp")
+
+
+def test_air_density_checked_in_the_aero_layer():
+    from flutterbench.aero import AeroelasticModel
+    from flutterbench.structure import assemble
+    system = assemble(cases_pkg.get_case("case1").structure)
+    for bad in (1e300, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="air_density"):
+            AeroelasticModel(system, "theodorsen", bad)
+    with pytest.raises(ValueError, match="air_density"):
+        cases_pkg.Case("x", cases_pkg.get_case("case1").structure, air_density=1e300)
+
+
+def test_case_file_as_table_and_table_as_case(capsys, files):
+    f = files(t_csv=TABLE)
+    msg = one_line(capsys, ["modes", f["t_csv"]])
+    assert "a derivative table? give it with --derivatives" in msg
