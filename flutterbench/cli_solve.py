@@ -112,12 +112,12 @@ def check_output(path) -> Path:
     """Check ``-o PATH`` before computing: a netCDF suffix, an existing and
     writable folder, not a folder itself.  Errors name the user's path."""
     p = Path(path)
-    if p.suffix.lower() not in NETCDF_SUFFIXES:
-        raise UsageError(f"-o {path}: the result is a netCDF file; give a name ending in "
-                         f"{', '.join(NETCDF_SUFFIXES)}")
     if p.is_dir():
         raise UsageError(f"-o {path}: is a directory; give a file name such as "
                          f"{p / 'result.nc'}")
+    if p.suffix.lower() not in NETCDF_SUFFIXES:
+        raise UsageError(f"-o {path}: the result is a netCDF file; give a name ending in "
+                         f"{', '.join(NETCDF_SUFFIXES)}")
     folder = p.parent if str(p.parent) else Path(".")
     if not folder.is_dir():
         what = "is not a directory" if folder.exists() else "does not exist"

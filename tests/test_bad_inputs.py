@@ -134,7 +134,14 @@ def test_check_wind_speeds_rules():
 
 # ------------------------------------------------------------ model size, memory
 
-def test_huge_deck_refused_before_allocation(capsys, files, monkeypatch):
+@pytest.fixture
+def small_machine(monkeypatch):
+    """A machine with 1 GiB of memory (the tests must not depend on this one's)."""
+    import flutterbench.structure.assembly as assembly
+    monkeypatch.setattr(assembly, "physical_memory", lambda: 2**30)
+
+
+def test_huge_deck_refused_before_allocation(capsys, files, monkeypatch, small_machine):
     import flutterbench.cases.deck as deck
     monkeypatch.setattr(deck, "Beam", None)        # building one element would fail
     f = files(case_toml=edit("elements = 30", "elements = 10000000"))
@@ -143,19 +150,24 @@ def test_huge_deck_refused_before_allocation(capsys, files, monkeypatch):
         assert frag in msg, (frag, msg)
 
 
-def test_huge_frame_refused(capsys, files):
-    many = ", ".join(["0, 1"] * 1_200_000)
+def test_huge_frame_refused(capsys, files, small_machine):
+    many = ", ".join(["0, 1"] * 50_000)
     f = files(case_toml=edit("nodes = [0, 1, 2]", f"nodes = [{many}]", FRAME))
     msg = one_line(capsys, ["modes", f["case_toml"]])
-    assert "[frame]" in msg and "2400001 elements" in msg and "GiB" in msg
+    for frag in ("[frame] the frame has 99999 elements", "GiB", "more than this machine's "
+                 "1 GiB"):
+        assert frag in msg, (frag, msg)
 
 
-def test_model_memory_estimate_scales():
-    from flutterbench.structure.assembly import check_model_size, model_memory
-    assert model_memory(31, 30) < 1e6 < model_memory(10**6, 10**6)
-    check_model_size(31, 30)
+def test_model_memory_estimate(small_machine):
+    from flutterbench.structure import assembly
+    assert assembly.model_memory(31, 30) < 1e6 < assembly.model_memory(10**5, 10**5)
+    assembly.check_model_size(31, 30)
     with pytest.raises(ValueError, match="more than this machine"):
-        check_model_size(10**8, 10**8)
+        assembly.check_model_size(10**5, 10**5)
+    structure = cases_pkg.get_case("case1").structure
+    assembly.assemble(structure)                      # fits
+    assert assembly.physical_memory() == 2**30
 
 
 # ----------------------------------------------------------- case-file values
@@ -345,9 +357,11 @@ def test_paper_macro_table_needs_the_layout_option(capsys, files):
 # ------------------------------------------------------------- other options
 
 @pytest.mark.parametrize("extra, fragments", [
-    (["--modes", "0"], ["--modes must be a positive integer, got '0'"]),
-    (["--modes", "-2"], ["--modes must be a positive integer"]),
+    (["--modes", "0", "--solver", "multimode"], ["--modes must be a positive integer, "
+                                                 "got '0'"]),
+    (["--modes", "-2", "--solver", "full-order"], ["--modes must be a positive integer"]),
     (["--modes", "x"], ["--modes must be an integer"]),
+    (["--modes", "0"], ["for two-mode, --modes takes the pair V,T"]),
     (["--modes", "2,2"], ["--modes V,T must be two different mode numbers"]),
     (["--modes", "0,1"], ["--modes V,T must be two different mode numbers >= 1"]),
     (["--modes", "1,2,3"], ["the pair V,T"]),
@@ -461,9 +475,9 @@ def test_reproduce_overrides_checked_before_any_part(capsys, files, no_parts, it
 
 def test_reproduce_unused_override_is_flagged(capsys, files):
     f = files(ok_csv=TABLE)
-    msg = one_line(capsys, ["reproduce", "--only", "table1", "--out", str(files.dir / "out"),
-                            "--no-progress", "--derivatives", f"humen={f['ok_csv']}"],
-                   kind="warning")
+    msg = one_line(capsys, ["reproduce", "--only", "table1", "--quick", "--out",
+                            str(files.dir / "out"), "--no-progress", "--derivatives",
+                            f"humen={f['ok_csv']}"], kind="warning")
     assert "humen=" in msg and "is not used" in msg and "table4" in msg
 
 
@@ -485,7 +499,8 @@ def test_reproduce_unwritable_out(capsys, no_parts):
 ])
 def test_implausible_values_are_flagged(capsys, files, text, fragments):
     f = files(case_toml=text)
-    msg = one_line(capsys, ["solve", f["case_toml"], *QUICK], kind="warning")
+    msg = one_line(capsys, ["solve", f["case_toml"], "--solver", "multimode", "--speeds",
+                            "0:150:50"], kind="warning")
     for frag in fragments:
         assert frag in msg, (frag, msg)
 

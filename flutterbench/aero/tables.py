@@ -7,10 +7,20 @@ no overshoot between measured points).  Two file layouts are read:
 
 ``named`` (default)
     Comma-separated with a header row.  The first column is the reduced
-    velocity (header ``U/fB``, ``U/(fB)``, ``Ur``, ``Vr`` or
-    ``reduced_velocity``, any case); the other columns are named by
-    derivative, ``H1`` ... ``H6``, ``A1`` ... ``A6``, ``P1`` ... ``P6``
-    (any case, an optional trailing ``*``); absent derivatives are zero.
+    velocity U/(fB) on the full deck width B (header ``U/fB``, ``U/(fB)``,
+    ``U/(f*B)``, ``Ur``, ``Vr`` or ``reduced_velocity``); the other columns
+    are named by derivative, ``H1`` ... ``H6``, ``A1`` ... ``A6``, ``P1``
+    ... ``P6`` (any case, an optional trailing ``*``); absent derivatives
+    are zero.
+
+    In a header of the form U/fB the case of the ``b`` matters: ``U/fb``,
+    ``U/(fb)``, ``U/(f*b)`` (small b) name the half-width reduced velocity
+    U/(f b), b = B/2.  Such a column is converted, ``U/(fB) = U/(fb) / 2``,
+    with a :class:`RuntimeWarning` (it used to be read as U/(fB), which
+    doubled the flutter speed).  Its derivative values must then have a
+    declared normalisation (``# convention: half-width`` in the file, or the
+    ``convention`` argument): a half-width velocity says nothing certain
+    about the values, and none is assumed.
     Lines starting with ``#`` are comments; ``# convention: paper`` (also
     ``name``, ``source``) in a comment declares the file's metadata, as
     :func:`write_derivative_table` writes it.  Tab-, semicolon- or
@@ -23,6 +33,9 @@ no overshoot between measured points).  Two file layouts are read:
     multiplies the values by ``rho U^2 B = 1/2 rho U^2 (2B)``, so the
     layout's default convention is ``'paper'``.  An ANSYS ``*TREAD``
     column-index row (``0 1 2 ... 8``) at the top is skipped.
+
+Values are checked: finite, and at most :data:`MAX_DERIVATIVE` in magnitude
+(1e300 is a typing error, and it overflowed into "no flutter").
 
 Outside the sampled range a table follows an explicit policy
 (``out_of_range``): ``'error'`` raises, ``'clamp'`` holds the end values,

@@ -88,13 +88,6 @@ def _deck(f: Fields, deck, name, description):
     section = Section(EA=ea, EI_y=vals["EI_vertical"], EI_z=vals["EI_lateral"],
                       GJ=vals["GJ"], mass=vals["mass"], mass_moment=vals["mass_moment"])
     width = f.number(deck, "width", "deck")
-    gyration = (vals["mass_moment"] / vals["mass"]) ** 0.5 / width
-    if not GYRATION_RANGE[0] <= gyration <= GYRATION_RANGE[1]:
-        warnings.warn(f"{f.path}: [deck.section] the radius of gyration sqrt(mass_moment / "
-                      f"mass) is {gyration:.3g} x the deck width (bridge decks: "
-                      f"{GYRATION_RANGE[0]:g}-{GYRATION_RANGE[1]:g}): check that mass (kg/m) "
-                      f"and mass_moment (kg m^2/m) are not swapped or in other units",
-                      RuntimeWarning, stacklevel=2)
     span = f.number(deck, "span", "deck")
     elements = f.integer(deck, "elements", "deck", 2)
     supports = f.string(deck, "supports", "deck", "simply-supported", SUPPORTS)
@@ -103,6 +96,13 @@ def _deck(f: Fields, deck, name, description):
                           description=description, assumptions=assumptions)
     except ValueError as exc:  # span, width or elements out of range: name the table
         raise f.error(f"[deck] {exc}") from None
+    gyration = (vals["mass_moment"] / vals["mass"]) ** 0.5 / width
+    if not GYRATION_RANGE[0] <= gyration <= GYRATION_RANGE[1]:
+        warnings.warn(f"{f.path}: [deck.section] the radius of gyration sqrt(mass_moment / "
+                      f"mass) is {gyration:.3g} x the deck width (bridge decks: "
+                      f"{GYRATION_RANGE[0]:g}-{GYRATION_RANGE[1]:g}): check that mass (kg/m) "
+                      f"and mass_moment (kg m^2/m) are not swapped or in other units",
+                      RuntimeWarning, stacklevel=2)
     return st, assumptions
 
 

@@ -38,6 +38,7 @@ from ..structure import (
     COMPONENTS, Beam, PointMass, RigidLink, Section, Spring, Structure, Truss,
 )
 from ..structure.assembly import check_model_size
+from ..structure.model import MAX_COORDINATE
 from ._fields import Fields
 
 KEYS = ("nodes", "sections", "beams", "trusses", "point_masses", "springs", "rigid_links",
@@ -123,6 +124,10 @@ def build_frame(f: Fields, frame, name, description, assumptions=()) -> Structur
     X = np.array(raw, float)
     if not np.all(np.isfinite(X)):
         raise f.error("[frame] nodes must have finite coordinates")
+    if np.abs(X).max() > MAX_COORDINATE:
+        k = int(np.argmax(np.abs(X).max(axis=1)))
+        raise f.error(f"[frame] nodes: node {k} at {', '.join(f'{c:g}' for c in X[k])} m is "
+                      f"beyond {MAX_COORDINATE:g} m of the origin: coordinates are in metres")
     n = len(X)
     _check_size(f, frame, n)
     sections = _sections(f, frame)

@@ -152,7 +152,7 @@ def register_part(name, fn):
 
 
 def reproduce(out_dir="reproduced", only=None, quick=False, derivative_overrides=None,
-              progress=True, stream=sys.stdout):
+              progress=True, stream=...):
     """Run the reproduction; returns ``(tables, failures)``.
 
     Parameters
@@ -162,11 +162,16 @@ def reproduce(out_dir="reproduced", only=None, quick=False, derivative_overrides
         Parts to run (default: all of :data:`PARTS`).
     quick : bool
         Reduced sweeps (for tests).
+    stream : file or None, optional
+        Where the tables are printed (default: ``sys.stdout`` when called;
+        None: not printed).
     derivative_overrides : dict, optional
         ``case key -> CSV path`` for the rows that need measured derivatives
         (keys of :data:`DERIVATIVE_OVERRIDES`); all are checked before the
         first part runs (:func:`check_derivative_overrides`).
     """
+    if stream is ...:
+        stream = sys.stdout
     _load_parts()
     names = list(PARTS) if not only else list(only)
     unknown = [n for n in names if n not in PARTS]
