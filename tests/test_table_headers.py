@@ -205,3 +205,39 @@ def test_describe_is_netcdf_safe(tmp_path):
     back = xr.open_dataset(tmp_path / "d.nc", engine="netcdf4")
     assert back.attrs["derivatives_reduced_velocity_max"] == 3.0
     back.close()
+
+
+# ------------------------------------------------------------- reproduce options
+
+def test_reproduce_reads_overrides_with_the_layout_options(tmp_path, monkeypatch, capsys):
+    """reproduce --derivatives-layout paper-macro: the part gets a copy in the
+    named layout (out/derivatives/) holding the same derivatives."""
+    from flutterbench.harness import reproduce as rep
+    from flutterbench.harness.reproduce import PartResult
+    rep._load_parts()
+    seen = {}
+
+    def spy(cfg, overrides):
+        seen.update(overrides)
+        return PartResult()
+    monkeypatch.setitem(rep.PARTS, "dongting_text", spy)
+    drv = write_derivative_table(tmp_path / "drv.txt", "theodorsen", UR, layout="paper-macro")
+    out = tmp_path / "out"
+    code = main(["reproduce", "--only", "dongting_text", "--out", str(out), "--no-progress",
+                 "--derivatives", f"dongting={drv}", "--derivatives-layout", "paper-macro"])
+    assert code == 0, capsys.readouterr().err
+    copy = Path(seen["dongting"])
+    assert copy.parent == out / "derivatives" and copy.suffix == ".csv"
+    a = load_derivative_table(drv, layout="paper-macro")
+    b = load_derivative_table(copy)
+    assert b.convention.name == "paper"
+    K = 2 * np.pi / UR
+    np.testing.assert_allclose(b(K), a(K), rtol=1e-14, atol=1e-15)
+    # without the option the positional file is refused before any part runs
+    seen.clear()
+    assert main(["reproduce", "--only", "dongting_text", "--out", str(out), "--no-progress",
+                 "--derivatives", f"dongting={drv}"]) == 2
+    assert "layout='paper-macro'" in capsys.readouterr().err and not seen
+    assert main(["reproduce", "--only", "table1", "--out", str(out), "--no-progress",
+                 "--derivatives-layout", "paper-macro"]) == 2
+    assert "none is given" in capsys.readouterr().err

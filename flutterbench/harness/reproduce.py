@@ -28,7 +28,7 @@ from ..results import save_result
 from . import case1 as _case1
 from .config import RunConfig
 from .figures import fig_derivatives, fig_eigenvalues, fig_generalised_mass
-from .io import save_figure, write_bytes, write_text
+from .io import atomic_path, save_figure, write_bytes, write_text
 from .table import Table
 
 log = logging.getLogger(__name__)
@@ -87,7 +87,8 @@ DERIVATIVE_OVERRIDES = {"dongting": ("dongting_text",), "humen": ("table4",),
                         "humen@0": ("table4",), "humen@3": ("table4",)}
 
 
-def check_derivative_overrides(overrides, parts=None, name="derivative_overrides") -> dict:
+def check_derivative_overrides(overrides, parts=None, name="derivative_overrides",
+                               options=None) -> dict:
     """Check every derivative override before any part runs.
 
     Parameters
@@ -98,6 +99,8 @@ def check_derivative_overrides(overrides, parts=None, name="derivative_overrides
         The parts to run; an override none of them reads gives a RuntimeWarning.
     name : str
         How messages name the overrides (the CLI: ``--derivatives``).
+    options : dict, optional
+        Table options (``layout``, ``convention``) the files are read with.
 
     Returns
     -------
@@ -123,7 +126,7 @@ def check_derivative_overrides(overrides, parts=None, name="derivative_overrides
         try:
             with warnings.catch_warnings():   # the part warns when it loads the table
                 warnings.simplefilter("ignore")
-                load_derivative_table(p)
+                load_derivative_table(p, **dict(options or {}))
         except ValueError as exc:
             raise ValueError(f"{name} {key}={path}: {exc}") from None
         if parts is not None and not set(DERIVATIVE_OVERRIDES[key]) & set(parts):
@@ -131,6 +134,24 @@ def check_derivative_overrides(overrides, parts=None, name="derivative_overrides
                           f"part {', '.join(DERIVATIVE_OVERRIDES[key])}, which is not run",
                           RuntimeWarning, stacklevel=2)
         out[key] = str(path)
+    return out
+
+
+def _normalised_copies(overrides, options, folder: Path) -> dict:
+    """Tables read with ``options`` (e.g. the paper macro's layout), written in
+    the named layout with their convention into ``folder``, where the parts
+    read them; ``key -> path of the copy``."""
+    from ..aero import load_derivative_table, write_derivative_table  # noqa: PLC0415
+    out = {}
+    for key, path in overrides.items():
+        with warnings.catch_warnings():   # (the conversion warned when checked)
+            warnings.simplefilter("ignore")
+            t = load_derivative_table(path, **options)
+        copy = folder / f"{key}.csv"
+        with atomic_path(copy) as tmp:
+            write_derivative_table(tmp, t, t.reduced_velocities, t.convention,
+                                   source=f"{path} read with {options}; {t.source}")
+        out[key] = str(copy)
     return out
 
 
@@ -152,7 +173,7 @@ def register_part(name, fn):
 
 
 def reproduce(out_dir="reproduced", only=None, quick=False, derivative_overrides=None,
-              progress=True, stream=...):
+              progress=True, stream=..., derivative_options=None):
     """Run the reproduction; returns ``(tables, failures)``.
 
     Parameters
@@ -169,6 +190,10 @@ def reproduce(out_dir="reproduced", only=None, quick=False, derivative_overrides
         ``case key -> CSV path`` for the rows that need measured derivatives
         (keys of :data:`DERIVATIVE_OVERRIDES`); all are checked before the
         first part runs (:func:`check_derivative_overrides`).
+    derivative_options : dict, optional
+        ``layout`` and ``convention`` of the override files (as a case
+        file's keys); the tables are then read so, and the parts get copies
+        in the named layout written to ``out_dir/derivatives/``.
     """
     if stream is ...:
         stream = sys.stdout
@@ -177,9 +202,20 @@ def reproduce(out_dir="reproduced", only=None, quick=False, derivative_overrides
     unknown = [n for n in names if n not in PARTS]
     if unknown:
         raise ValueError(f"unknown part(s) {', '.join(unknown)}; valid: {', '.join(PARTS)}")
-    derivative_overrides = check_derivative_overrides(derivative_overrides, names)
+    options = dict(derivative_options or {})
+    bad = sorted(set(options) - {"layout", "convention"})
+    if bad:
+        raise ValueError(f"derivative_options: unknown {', '.join(bad)} (valid: layout, "
+                         f"convention)")
+    if options and not derivative_overrides:
+        raise ValueError(f"derivative_options {options} need derivative_overrides to apply to")
+    derivative_overrides = check_derivative_overrides(derivative_overrides, names,
+                                                      options=options)
     out = Path(out_dir)
     _check_out_dir(out)
+    if options:
+        derivative_overrides = _normalised_copies(derivative_overrides, options,
+                                                  out / "derivatives")
     cfg = RunConfig(quick=quick)
     tables, failures = [], {}
     bar = _bar(len(names), progress)
