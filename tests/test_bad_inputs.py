@@ -241,6 +241,20 @@ BAD_FRAMES = {
                           ["[frame]", "node 2", "beyond 1e+06 m"]),
     "deck_width_zero": (edit("[frame]", "[frame]\ndeck_width = 0.0", FRAME),
                         ["[frame] deck_width must be positive"]),
+    "orientation_zero": (edit('section = "s"', 'section = "s"\norientation = [0, 0, 0]', FRAME),
+                         ["[frame.beams[0]] orientation must be a non-zero vector"]),
+    "orientation_parallel": (edit('section = "s"', 'section = "s"\norientation = [2, 0, 0]',
+                                  FRAME), ["[frame.beams[0]] orientation (2.0, 0.0, 0.0) is "
+                                           "parallel to the element axis from node 0 to node 1"]),
+    "deck_nodes_empty": (edit("[frame]", "[frame]\ndeck_nodes = []", FRAME),
+                         ["[frame] deck_nodes must name at least two deck nodes"]),
+    "deck_nodes_reversed": (edit("[frame]", "[frame]\ndeck_nodes = [2, 1, 0]", FRAME),
+                            ["[frame] deck_nodes: the deck nodes must follow one another along "
+                             "+x", "list deck_nodes in order"]),
+    "default_deck_not_straight": (edit("[20.0, 0.0, 0.0]", "[20.0, 0.0, 5.0]", FRAME),
+                                  ["[frame] nodes (the deck by default): the deck nodes must"]),
+    "no_elements": ("[frame]\nnodes = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]\n",
+                    ["[frame] has no [[frame.beams]]", "nothing to analyse"]),
     "truss_tension_text": (FRAME + "[[frame.trusses]]\nnodes = [0, 2]\nEA = 1.0\n"
                                    "tension = 'high'\n",
                            ["[frame.trusses[0]] tension must be a number"]),
@@ -496,6 +510,7 @@ def test_reproduce_unwritable_out(capsys, no_parts):
     (edit("mass_moment = 4.5e6", "mass_moment = 2.0e4").replace("mass = 2.0e4", "mass = 4.5e6"),
      ["radius of gyration", "swapped"]),
     (CASE1 + "\n[damping]\nratio = 0.5\n", ["damping ratio 0.5 (50 %)", "percentage"]),
+    (edit("span = 300.0", "span = 300000.0"), ["[deck] span = 300000 m is longer than any"]),
 ])
 def test_implausible_values_are_flagged(capsys, files, text, fragments):
     f = files(case_toml=text)
@@ -549,3 +564,12 @@ def test_case_file_as_table_and_table_as_case(capsys, files):
     f = files(t_csv=TABLE)
     msg = one_line(capsys, ["modes", f["t_csv"]])
     assert "a derivative table? give it with --derivatives" in msg
+
+
+def test_structure_without_free_dofs():
+    from flutterbench.structure import PointMass, Structure, assemble
+    from flutterbench.structure.assembly import MechanismError
+    st = Structure(nodes=[[0.0, 0.0, 0.0]], point_masses=(PointMass(0, 1.0),),
+                   supports={0: "all"}, name="fixed")
+    with pytest.raises(MechanismError, match="'fixed' has no free DOF"):
+        assemble(st)

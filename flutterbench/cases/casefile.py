@@ -54,6 +54,8 @@ from .frame import build_frame
 
 DEFAULT_EA_FACTOR = 1.0e3  # EA = 1e3 x max(EI)/m^2 when not given (see docs)
 MASS_KINDS = ("lumped", "consistent")
+#: Deck spans above this, m, give a RuntimeWarning (a length in mm?).
+LONG_SPAN = 1.0e4
 #: Radius of gyration of a deck section over its width, sqrt(I_m / m) / B,
 #: outside which a case file warns (bridge decks: about 0.2-0.5).
 GYRATION_RANGE = (0.05, 2.0)
@@ -96,6 +98,10 @@ def _deck(f: Fields, deck, name, description):
                           description=description, assumptions=assumptions)
     except ValueError as exc:  # span, width or elements out of range: name the table
         raise f.error(f"[deck] {exc}") from None
+    if span > LONG_SPAN:
+        warnings.warn(f"{f.path}: [deck] span = {span:g} m is longer than any bridge span (the "
+                      f"longest main spans are about 2 km): lengths are in metres",
+                      RuntimeWarning, stacklevel=2)
     gyration = (vals["mass_moment"] / vals["mass"]) ** 0.5 / width
     if not GYRATION_RANGE[0] <= gyration <= GYRATION_RANGE[1]:
         warnings.warn(f"{f.path}: [deck.section] the radius of gyration sqrt(mass_moment / "

@@ -136,8 +136,16 @@ def build_frame(f: Fields, frame, name, description, assumptions=()) -> Structur
         f.keys(t, where, ("nodes", "section"), ("orientation", "group"))
         sec = f.string(t, "section", where, choices=sorted(sections) or ["(none defined)"])
         v = f.numbers(t, "orientation", where, size=3, default=(0.0, 0.0, 1.0))
+        if not any(v):
+            raise f.error(f"[{where}] orientation must be a non-zero vector, got {list(v)}")
         group = f.string(t, "group", where, default="beam")
-        elements += [Beam(i, j, sections[sec], v, group) for i, j in _chain(f, t, where, X)]
+        for i, j in _chain(f, t, where, X):
+            d = (X[j] - X[i]) / np.linalg.norm(X[j] - X[i])
+            if np.linalg.norm(np.cross(v, d)) < 1e-8 * np.linalg.norm(v):
+                raise f.error(f"[{where}] orientation {v} is parallel to the element axis "
+                              f"from node {i} to node {j}: give a vector in the element's "
+                              f"local x'-z' plane")
+            elements.append(Beam(i, j, sections[sec], v, group))
     for t, where in _entries(f, frame, "trusses"):
         f.keys(t, where, ("nodes", "EA"), ("mass", "tension", "group"))
         ea = f.number(t, "EA", where)
@@ -157,12 +165,16 @@ def build_frame(f: Fields, frame, name, description, assumptions=()) -> Structur
         f.keys(t, where, ("node", "stiffness"))
         springs.append(Spring(_node(f, t["node"], where, "node", n),
                               f.numbers(t, "stiffness", where, 6, "non-negative")))
+    if not (elements or springs or masses):
+        raise f.error("[frame] has no [[frame.beams]], [[frame.trusses]], [[frame.springs]] or "
+                      "[[frame.point_masses]]: nothing to analyse")
     supports = _supports(f, frame, n)
     links = _rigid_links(f, frame, n, supports)
     deck = frame.get("deck_nodes", list(range(n)))
     if not isinstance(deck, list):
         raise f.error("[frame] deck_nodes must be a list of node indices")
     deck = tuple(_node(f, d, "frame", "deck_nodes", n) for d in deck)
+    _check_deck(f, X, deck, "deck_nodes" in frame)
     symmetry = (f.number(frame, "symmetry_x", "frame", None)
                 if "symmetry_x" in frame else None)
     width = f.number(frame, "deck_width", "frame", default=1.0)
@@ -174,6 +186,24 @@ def build_frame(f: Fields, frame, name, description, assumptions=()) -> Structur
             description=description, assumptions=tuple(assumptions))
     except ValueError as exc:  # (InputTypeError too; a plain TypeError is a bug)
         raise f.error(f"[frame] {exc}") from None
+
+
+def _check_deck(f: Fields, X, deck, given):
+    """The deck carries the wind: at least two nodes, in order along +x on a
+    straight line (what the aeroelastic matrices need)."""
+    what = "[frame] deck_nodes" if given else "[frame] nodes (the deck by default)"
+    if len(deck) < 2:
+        raise f.error(f"{what} must name at least two deck nodes (the wind acts on the deck "
+                      f"between them), got {list(deck)}")
+    P = X[list(deck)]
+    d = np.diff(P, axis=0)
+    seg = np.linalg.norm(d, axis=1)
+    if np.any(d[:, 0] <= 0) or np.any(np.abs(d[:, 1:]).max(axis=1) > 1e-6 * seg):
+        k = int(np.flatnonzero((d[:, 0] <= 0) | (np.abs(d[:, 1:]).max(axis=1) > 1e-6 * seg))[0])
+        raise f.error(f"{what}: the deck nodes must follow one another along +x on a straight "
+                      f"line (y and z constant), but node {deck[k + 1]} at "
+                      f"{', '.join(f'{c:g}' for c in P[k + 1])} m follows node {deck[k]} at "
+                      f"{', '.join(f'{c:g}' for c in P[k])} m; list deck_nodes in order")
 
 
 def _rigid_links(f: Fields, frame, n, supports):

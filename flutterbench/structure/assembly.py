@@ -252,6 +252,10 @@ def check_mechanism(K, structure: Structure, dofs, tol=1e-10):
     that moves most, e.g. "free to move in uy (largest at node 15)".
     """
     d = np.abs(K.diagonal())
+    if d.size == 0:
+        raise MechanismError(f"the structure {structure.name!r} has no free DOF with stiffness "
+                             f"or mass (no elements, springs or point masses on unsupported "
+                             f"nodes)")
     if np.any(d == 0):
         bad = int(np.flatnonzero(d == 0)[0])
         node, comp = divmod(int(dofs[bad]), 6)
