@@ -570,6 +570,6 @@ def test_structure_without_free_dofs():
     from flutterbench.structure import PointMass, Structure, assemble
     from flutterbench.structure.assembly import MechanismError
     st = Structure(nodes=[[0.0, 0.0, 0.0]], point_masses=(PointMass(0, 1.0),),
-                   supports={0: "all"}, name="fixed")
+                   supports={0: ("ux", "uy", "uz", "rx", "ry", "rz")}, name="fixed")
     with pytest.raises(MechanismError, match="'fixed' has no free DOF"):
         assemble(st)
