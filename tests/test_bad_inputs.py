@@ -14,33 +14,12 @@ import pytest
 import flutterbench.cases as cases_pkg
 from flutterbench.cli import main
 
-ROOT = Path(__file__).resolve().parents[1]
-CASE1 = (ROOT / "examples" / "case1.toml").read_text()
+from test_cli_errors import CASE1, FRAME, ROOT, edit
+
 CABLE = (ROOT / "examples" / "taut_cable.toml").read_text()
 
-FRAME = """
-[frame]
-nodes = [[0.0, 0.0, 0.0], [10.0, 0.0, 0.0], [20.0, 0.0, 0.0]]
-[frame.sections.s]
-EA = 1e10
-EI_y = 1e9
-EI_z = 1e9
-GJ = 1e9
-mass = 100.0
-mass_moment = 10.0
-[[frame.beams]]
-nodes = [0, 1, 2]
-section = "s"
-[frame.supports]
-0 = "all"
-"""
 TABLE = "U/fB,H1,A2\n1.0,-1.0,-0.05\n4.0,-4.0,0.1\n8.0,-8.0,0.3\n"
 QUICK = ["--solver", "two-mode", "--speeds", "0:150:50", "--no-progress"]
-
-
-def edit(old, new, text=CASE1):
-    assert old in text, old
-    return text.replace(old, new)
 
 
 def one_line(capsys, argv, kind="error"):

@@ -241,3 +241,24 @@ def test_reproduce_reads_overrides_with_the_layout_options(tmp_path, monkeypatch
     assert main(["reproduce", "--only", "table1", "--out", str(out), "--no-progress",
                  "--derivatives-layout", "paper-macro"]) == 2
     assert "none is given" in capsys.readouterr().err
+
+
+def test_non_finite_derivative_values_are_an_error():
+    """A set that overflows must not pass for a result (it gave 'no flutter')."""
+    from flutterbench.aero import FlutterDerivatives
+
+    class Overflowing(FlutterDerivatives):
+        name = "overflowing"
+
+        def _canonical(self, K):
+            out = np.zeros((18,) + K.shape)
+            out[7] = np.where(K < 0.5, np.inf, 1.0)
+            return out
+    d = Overflowing()
+    assert d(1.0)[7] == 1.0
+    with pytest.raises(ValueError, match=r"'overflowing': A2 is not finite at K = B w / U = "
+                                         r"0\.25 \(U/\(fB\) = 25\.1327\)"):
+        d(np.array([1.0, 0.25]))
+    for bad in (0.0, -1.0, np.inf, np.nan):
+        with pytest.raises(ValueError, match="positive and finite"):
+            TheodorsenDerivatives()(bad)

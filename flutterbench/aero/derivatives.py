@@ -15,6 +15,15 @@ from .conventions import DERIVATIVE_NAMES, convert, get_convention
 from .theodorsen import theodorsen_function
 
 
+def check_reduced_frequency(K) -> np.ndarray:
+    """``K`` as a float array; ValueError unless every value is positive and finite."""
+    K = np.asarray(K, dtype=float)
+    if np.any(~(K > 0)) or not np.all(np.isfinite(K)):
+        raise ValueError(f"reduced frequency K = B w / U must be positive and finite, got "
+                         f"{K.ravel()[~((K > 0) & np.isfinite(K)).ravel()][0]!r}")
+    return K
+
+
 def reduced_velocity_to_K(ur):
     """K = B w / U from the reduced velocity U / (f B)."""
     return 2 * np.pi / np.asarray(ur, dtype=float)
@@ -50,11 +59,21 @@ class FlutterDerivatives:
         return None
 
     def __call__(self, K):
-        """Canonical (full-width) derivatives at K, shape (18,) + K.shape."""
-        K = np.asarray(K, dtype=float)
-        if np.any(~(K > 0)):
-            raise ValueError("reduced frequency K = B w / U must be positive")
-        return self._canonical(K)
+        """Canonical (full-width) derivatives at K, shape (18,) + K.shape.
+
+        Raises ValueError for K not positive and finite, and for values
+        that are not finite (an overflow must not pass for a result)."""
+        return self._finite(K, self._canonical(check_reduced_frequency(K)))
+
+    def _finite(self, K, out):
+        """``out`` if it is finite, else a ValueError naming the set and K."""
+        if not np.all(np.isfinite(out)):
+            k = np.atleast_1d(np.asarray(K, float))[
+                np.flatnonzero(~np.isfinite(out).reshape(18, -1).all(axis=0))[0]]
+            j = int(np.flatnonzero(~np.isfinite(out).reshape(18, -1).all(axis=1))[0])
+            raise ValueError(f"flutter derivatives {self.name!r}: {DERIVATIVE_NAMES[j]} is not "
+                             f"finite at K = B w / U = {k:.6g} (U/(fB) = {2 * np.pi / k:.6g})")
+        return out
 
     #: Kind of set reported by :meth:`describe`.
     kind = "closed-form"

@@ -64,7 +64,7 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 
 from .conventions import DERIVATIVE_NAMES, convert, get_convention
-from .derivatives import FlutterDerivatives, get_derivatives
+from .derivatives import FlutterDerivatives, check_reduced_frequency, get_derivatives
 
 LAYOUTS = ("named", "paper-macro")
 OUT_OF_RANGE = ("warn-clamp", "clamp", "error", "extrapolate")
@@ -289,9 +289,7 @@ class TabulatedDerivatives(FlutterDerivatives):
         Applies the out-of-range policy; ``'warn-clamp'`` warns on the
         first request outside the table only.
         """
-        K = np.asarray(K, dtype=float)
-        if np.any(~(K > 0)):
-            raise ValueError("reduced frequency K = B w / U must be positive")
+        K = check_reduced_frequency(K)
         ur = 2 * np.pi / K
         lo, hi = self.reduced_velocity_range
         outside = (ur < lo) | (ur > hi)
@@ -307,7 +305,7 @@ class TabulatedDerivatives(FlutterDerivatives):
                 warnings.warn(f"{what}; using the end values (clamped). Warned once per table; "
                               "choose out_of_range='clamp', 'extrapolate' or 'error' to "
                               "decide explicitly", RuntimeWarning, stacklevel=2)
-        return self._canonical(K)
+        return self._finite(K, self._canonical(K))
 
     def _canonical(self, K):
         ur = 2 * np.pi / K

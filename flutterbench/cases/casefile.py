@@ -34,7 +34,14 @@ A ``[frame]`` table instead of ``[deck]`` describes any frame of beams,
 trusses, point masses, springs and rigid links (see :mod:`.frame`).
 
 Unreadable files, invalid TOML, unknown and missing keys and bad values raise
-:class:`CaseFileError` (a ``ValueError``) naming the file and the key.
+:class:`CaseFileError` (a ``ValueError``) naming the file and the key: also
+implausible values (an air density above 2e4 kg/m^3, lengths beyond 1e6 m,
+a deck too large for the machine's memory), table options beside a
+closed-form derivative set, and a derivative table that cannot be read (it
+is parsed when the case file is read).  Possible but unusual values give a
+``RuntimeWarning`` naming the key: an air density outside 0.3-2 kg/m^3, a
+span above 10 km, a radius of gyration sqrt(mass_moment / mass) outside
+0.05-2 deck widths (swapped or mis-scaled masses).
 """
 from __future__ import annotations
 
