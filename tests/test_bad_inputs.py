@@ -485,7 +485,7 @@ def test_reproduce_unwritable_out(capsys, no_parts):
 
 @pytest.mark.parametrize("text, fragments", [
     (edit("air_density = 1.248", "air_density = 1248.0"),
-     ["[aero] air_density = 1248 kg/m^3 is outside the range of air"]),
+     ["case.toml: [aero] air_density = 1248 kg/m^3 is outside the range of air"]),
     (edit("mass_moment = 4.5e6", "mass_moment = 2.0e4").replace("mass = 2.0e4", "mass = 4.5e6"),
      ["radius of gyration", "swapped"]),
     (CASE1 + "\n[damping]\nratio = 0.5\n", ["damping ratio 0.5 (50 %)", "percentage"]),

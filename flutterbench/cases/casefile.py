@@ -160,9 +160,10 @@ def _derivatives(f: Fields, aero, path):
 def _air_density(f: Fields, aero) -> float:
     rho = f.number(aero, "air_density", "aero", default=DEFAULT_AIR_DENSITY)
     try:
-        return check_air_density(rho, "[aero] air_density")
+        check_air_density(rho, "[aero] air_density", warn=False)
     except ValueError as exc:
         raise f.error(str(exc)) from None
+    return check_air_density(rho, f"{f.path}: [aero] air_density")  # warns if unusual
 
 
 def load_case_file(path) -> Case:
