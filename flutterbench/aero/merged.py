@@ -60,22 +60,22 @@ class MergedDerivatives(FlutterDerivatives):
         self.source = (f"{', '.join(self.names) or 'none'} from {self.primary.name!r} "
                        f"({self.primary.source}); the others from {self.fallback.name!r}")
 
-    kind = "merged"
-
     @property
     def reduced_velocity_range(self):
         return self.primary.reduced_velocity_range
-
-    def _describe(self):
-        p = self.primary.describe()
-        return {"path": p["path"], "layout": p["layout"], "out_of_range": p["out_of_range"],
-                "table_derivatives": ",".join(self.names), "fallback": self.fallback.name}
 
     def _canonical(self, K):
         out = np.array(self.fallback(K), dtype=float)
         if len(self._index):
             out[self._index] = self.primary(K)[self._index]
         return out
+
+    kind = "merged"
+
+    def _describe(self):
+        p = self.primary.describe()
+        return {"path": p["path"], "layout": p["layout"], "out_of_range": p["out_of_range"],
+                "table_derivatives": ",".join(self.names), "fallback": self.fallback.name}
 
     def __repr__(self):
         return f"<MergedDerivatives {', '.join(self.names)} from {self.primary!r}, " \
