@@ -1,4 +1,7 @@
-"""``flutterbench solve`` and ``flutterbench solvers``."""
+"""``flutterbench solve``, ``flutterbench solvers`` and ``flutterbench reproduce``.
+
+The options are checked (:mod:`.cli_options`) before the computation starts.
+"""
 from __future__ import annotations
 
 import json
@@ -7,38 +10,8 @@ import sys
 import numpy as np
 
 from .cli import UsageError, _positive_int, command
-
-
-def parse_speeds(text):
-    """``START:STOP:STEP`` -> array of speeds (m/s)."""
-    from .solvers import speed_range
-    parts = text.split(":")
-    if len(parts) != 3:
-        raise UsageError(f"--speeds must be START:STOP:STEP, got {text!r}")
-    try:
-        start, stop, step = (float(p) for p in parts)
-    except ValueError:
-        raise UsageError(f"--speeds must be three numbers START:STOP:STEP, got {text!r}") from None
-    return speed_range(start, stop, step)
-
-
-def _modes_option(solver, text):
-    """``--modes N`` (the first N natural modes) or ``--modes 2,5,12`` (those
-    1-based natural modes; the pair V,T for two-mode)."""
-    if text is None:
-        return None
-    try:
-        vals = [int(v) for v in text.split(",")]
-    except ValueError:
-        raise UsageError(f"--modes must be a number N or a list of mode numbers such as "
-                         f"2,5,12, got {text!r}") from None
-    if any(v < 1 for v in vals):
-        raise UsageError(f"--modes: mode numbers start at 1, got {text!r}")
-    if solver == "two-mode":
-        if len(vals) != 2:
-            raise UsageError("for two-mode, --modes takes the pair V,T of 1-based mode numbers")
-        return tuple(vals)
-    return vals[0] if len(vals) == 1 and "," not in text else vals
+from .cli_options import (check_output, damping_options, derivative_options, modes_option,
+                          parse_speeds)
 
 
 @command("solvers", "list the registered flutter solvers")
@@ -75,18 +48,29 @@ def _solve(p):
     p.add_argument("--no-certificate", action="store_true",
                    help="skip the check that no branch of an enlarged modal basis flutters "
                         "lower")
-    p.add_argument("--damping", type=float, default=None,
-                   help="modal damping ratio (overrides the case's; 0 for none)")
-    p.add_argument("--damping-form", choices=("rayleigh", "modified"), default="rayleigh",
-                   help="plain Rayleigh damping or the paper's Eq. (12)")
-    p.add_argument("--damping-fit", choices=("least-squares", "two-mode"),
-                   default="least-squares", help="Rayleigh fit: Eq. (14) or Eq. (10)")
+    p.add_argument("--damping", type=float, default=None, metavar="RATIO",
+                   help="modal damping ratio in [0, 1) (overrides the case's; 0 for none)")
+    p.add_argument("--damping-form", choices=("rayleigh", "modified"), default=None,
+                   help="plain Rayleigh damping (default) or the paper's Eq. (12)")
+    p.add_argument("--damping-fit", choices=("least-squares", "two-mode"), default=None,
+                   help="Rayleigh fit: Eq. (14) (default) or Eq. (10)")
     p.add_argument("--damping-modes", metavar="M,N,...",
                    help="1-based natural modes the Rayleigh fit uses (default: all computed)")
     p.add_argument("--formulation", choices=("lumped", "consistent"), default="lumped",
                    help="aeroelastic matrix formulation")
-    p.add_argument("--derivatives", help="flutter-derivative CSV table (overrides the case)")
-    p.add_argument("-o", "--output", help="write the result Dataset to this netCDF file")
+    p.add_argument("--derivatives", metavar="FILE",
+                   help="flutter-derivative table (overrides the case's derivatives), or "
+                        "'theodorsen'")
+    p.add_argument("--derivatives-layout", choices=("named", "paper-macro"),
+                   help="layout of the table: named columns (default) or the paper macro's "
+                        "positional drv.txt")
+    p.add_argument("--derivative-convention", choices=("full-width", "half-width", "paper"),
+                   help="normalisation of the table's values (default: the file's "
+                        "'# convention:' line, else full-width; paper-macro: paper)")
+    p.add_argument("--out-of-range", choices=("warn-clamp", "clamp", "error", "extrapolate"),
+                   help="outside the table's reduced velocities (default warn-clamp)")
+    p.add_argument("-o", "--output", metavar="FILE.nc",
+                   help="write the result Dataset to this netCDF file")
     p.add_argument("--json", action="store_true", help="print only a JSON summary")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--critical-only", action="store_true",
@@ -95,34 +79,32 @@ def _solve(p):
 
     def run(args):
         from .results import save_result, summary
-        from .cases import build_problem
+        from .cases import build_problem, get_case
         from .solvers import available_solvers, get_solver
         solver = get_solver(args.solver)
         if args.critical_only and not solver.supports_critical_only():
             able = [k for k, v in available_solvers().items() if v.supports_critical_only()]
             raise UsageError(f"--critical-only: solver {solver.name!r} has no critical-only "
                              f"mode (solvers that have one: {', '.join(able)})")
-        modes = _modes_option(solver.name, args.modes)
-        damping = "case" if args.damping is None else (args.damping or None)
-        damping_modes = None
-        if args.damping_modes:
-            try:
-                damping_modes = [int(v) for v in args.damping_modes.split(",")]
-            except ValueError:
-                raise UsageError(f"--damping-modes must be comma-separated mode numbers, "
-                                 f"got {args.damping_modes!r}") from None
+        if args.output:
+            check_output(args.output)
+        speeds = parse_speeds(args.speeds) if args.speeds else None
+        modes = modes_option(solver.name, args.modes)
+        case = get_case(args.case)
+        damping, damping_modes = damping_options(args, case)
+        table_options = derivative_options(args, case)
         need = max(modes if isinstance(modes, int) else max(modes or (0,)),
                    max(damping_modes or (0,)))
-        n_nat = args.natural_modes
 
         def build(n):
             return build_problem(
-                args.case, n_modes=n, formulation=args.formulation,
+                case, n_modes=n, formulation=args.formulation,
                 derivatives=args.derivatives, damping_ratio=damping,
-                damping_fit=args.damping_fit, damping_form=args.damping_form,
-                damping_modes=damping_modes)
+                damping_fit=args.damping_fit or "least-squares",
+                damping_form=args.damping_form or "rayleigh",
+                damping_modes=damping_modes, derivative_options=table_options)
 
-        problem = None
+        n_nat, problem = args.natural_modes, None
         if n_nat is None:
             try:
                 problem = build(None)
@@ -135,8 +117,8 @@ def _solve(p):
         if problem is None:
             problem = build(n_nat)
         opts = {}
-        if args.speeds:
-            opts["wind_speeds"] = parse_speeds(args.speeds)
+        if speeds is not None:
+            opts["wind_speeds"] = speeds
         if modes is not None:
             opts["modes"] = modes
         if args.critical_only:
@@ -185,20 +167,40 @@ def _reproduce(p):
     p.add_argument("--only", help="comma-separated parts, e.g. table1,table2")
     p.add_argument("--quick", action="store_true", help="reduced sweeps (smoke test)")
     p.add_argument("--derivatives", action="append", default=[], metavar="CASE=FILE.csv",
-                   help="measured/digitised derivative table for a case's measured-data rows")
+                   help="measured/digitised derivative table for a case's measured-data rows "
+                        "(CASE: dongting, humen, humen@0, humen@3)")
+    p.add_argument("--derivatives-layout", choices=("named", "paper-macro"),
+                   help="layout of the --derivatives files (default named)")
+    p.add_argument("--derivative-convention", choices=("full-width", "half-width", "paper"),
+                   help="normalisation of the --derivatives files' values")
     p.add_argument("--no-progress", action="store_true")
 
     def run(args):
-        from .harness.reproduce import reproduce
+        from .harness.reproduce import check_derivative_overrides, reproduce
         overrides = {}
         for item in args.derivatives:
             if "=" not in item:
                 raise UsageError(f"--derivatives takes CASE=FILE.csv, got {item!r}")
-            k, v = item.split("=", 1)
-            overrides[k.strip()] = v.strip()
+            k, v = (x.strip() for x in item.split("=", 1))
+            if k in overrides:
+                raise UsageError(f"--derivatives {k}= is given twice ({overrides[k]} and {v})")
+            overrides[k] = v
         only = [s.strip() for s in args.only.split(",")] if args.only else None
+        if only is not None and not all(only):
+            raise UsageError(f"--only takes comma-separated part names, got {args.only!r}")
+        options = {k: v for k, v in (("layout", args.derivatives_layout),
+                                     ("convention", args.derivative_convention)) if v}
+        if options and not overrides:
+            given = [o for o, v in (("--derivatives-layout", args.derivatives_layout),
+                                    ("--derivative-convention", args.derivative_convention))
+                     if v]
+            raise UsageError(f"{', '.join(given)}: apply to --derivatives CASE=FILE tables, and "
+                             f"none is given")
+        overrides = check_derivative_overrides(overrides, name="--derivatives",  # before any
+                                               options=options)                  # part runs
         tables, failures = reproduce(args.out, only, args.quick, overrides,
-                                     progress=not args.no_progress)
+                                     progress=not args.no_progress,
+                                     derivative_options=options)
         print(f"wrote {len(tables)} tables to {args.out}/ (REPORT.md, tables/, results/, "
               f"figures/)")
         for k, v in failures.items():

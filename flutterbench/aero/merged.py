@@ -82,6 +82,13 @@ class MergedDerivatives(FlutterDerivatives):
             out[self._index] = self.primary(K)[self._index]
         return out
 
+    kind = "merged"
+
+    def _describe(self):
+        p = self.primary.describe()
+        return {"path": p["path"], "layout": p["layout"], "out_of_range": p["out_of_range"],
+                "table_derivatives": ",".join(self.names), "fallback": self.fallback.name}
+
     def __repr__(self):
         return f"<MergedDerivatives {', '.join(self.names)} from {self.primary!r}, " \
                f"others from {self.fallback!r}>"

@@ -37,6 +37,8 @@ import numpy as np
 from ..structure import (
     COMPONENTS, Beam, PointMass, RigidLink, Section, Spring, Structure, Truss,
 )
+from ..structure.assembly import check_model_size
+from ..structure.model import MAX_COORDINATE
 from ._fields import Fields
 
 KEYS = ("nodes", "sections", "beams", "trusses", "point_masses", "springs", "rigid_links",
@@ -97,6 +99,19 @@ def _supports(f: Fields, frame, n):
     return out
 
 
+def _check_size(f: Fields, frame, n_nodes):
+    """Refuse, before building them, more elements than memory can assemble."""
+    count = 0
+    for key in ("beams", "trusses"):
+        for t, _ in _entries(f, frame, key):
+            nodes = t.get("nodes")
+            count += max(len(nodes) - 1, 0) if isinstance(nodes, list) else 0
+    try:
+        check_model_size(n_nodes, count, "the frame")
+    except ValueError as exc:
+        raise f.error(f"[frame] {exc}") from None
+
+
 def build_frame(f: Fields, frame, name, description, assumptions=()) -> Structure:
     """A :class:`Structure` from the ``[frame]`` table (see the module docstring)."""
     f.keys(frame, "frame", ("nodes",), KEYS[1:])
@@ -109,15 +124,28 @@ def build_frame(f: Fields, frame, name, description, assumptions=()) -> Structur
     X = np.array(raw, float)
     if not np.all(np.isfinite(X)):
         raise f.error("[frame] nodes must have finite coordinates")
+    if np.abs(X).max() > MAX_COORDINATE:
+        k = int(np.argmax(np.abs(X).max(axis=1)))
+        raise f.error(f"[frame] nodes: node {k} at {', '.join(f'{c:g}' for c in X[k])} m is "
+                      f"beyond {MAX_COORDINATE:g} m of the origin: coordinates are in metres")
     n = len(X)
+    _check_size(f, frame, n)
     sections = _sections(f, frame)
     elements = []
     for t, where in _entries(f, frame, "beams"):
         f.keys(t, where, ("nodes", "section"), ("orientation", "group"))
         sec = f.string(t, "section", where, choices=sorted(sections) or ["(none defined)"])
         v = f.numbers(t, "orientation", where, size=3, default=(0.0, 0.0, 1.0))
+        if not any(v):
+            raise f.error(f"[{where}] orientation must be a non-zero vector, got {list(v)}")
         group = f.string(t, "group", where, default="beam")
-        elements += [Beam(i, j, sections[sec], v, group) for i, j in _chain(f, t, where, X)]
+        for i, j in _chain(f, t, where, X):
+            d = (X[j] - X[i]) / np.linalg.norm(X[j] - X[i])
+            if np.linalg.norm(np.cross(v, d)) < 1e-8 * np.linalg.norm(v):
+                raise f.error(f"[{where}] orientation {v} is parallel to the element axis "
+                              f"from node {i} to node {j}: give a vector in the element's "
+                              f"local x'-z' plane")
+            elements.append(Beam(i, j, sections[sec], v, group))
     for t, where in _entries(f, frame, "trusses"):
         f.keys(t, where, ("nodes", "EA"), ("mass", "tension", "group"))
         ea = f.number(t, "EA", where)
@@ -137,24 +165,71 @@ def build_frame(f: Fields, frame, name, description, assumptions=()) -> Structur
         f.keys(t, where, ("node", "stiffness"))
         springs.append(Spring(_node(f, t["node"], where, "node", n),
                               f.numbers(t, "stiffness", where, 6, "non-negative")))
-    links = []
-    for t, where in _entries(f, frame, "rigid_links"):
-        f.keys(t, where, ("master", "slave"))
-        master = _node(f, t["master"], where, "master", n)
-        slaves = t["slave"] if isinstance(t["slave"], list) else [t["slave"]]
-        links += [RigidLink(master, _node(f, s, where, "slave", n)) for s in slaves]
+    if not (elements or springs or masses):
+        raise f.error("[frame] has no [[frame.beams]], [[frame.trusses]], [[frame.springs]] or "
+                      "[[frame.point_masses]]: nothing to analyse")
+    supports = _supports(f, frame, n)
+    links = _rigid_links(f, frame, n, supports)
     deck = frame.get("deck_nodes", list(range(n)))
     if not isinstance(deck, list):
         raise f.error("[frame] deck_nodes must be a list of node indices")
     deck = tuple(_node(f, d, "frame", "deck_nodes", n) for d in deck)
+    _check_deck(f, X, deck, "deck_nodes" in frame)
     symmetry = (f.number(frame, "symmetry_x", "frame", None)
                 if "symmetry_x" in frame else None)
+    width = f.number(frame, "deck_width", "frame", default=1.0)
     try:
         return Structure(
-            nodes=X, elements=tuple(elements), supports=_supports(f, frame, n),
+            nodes=X, elements=tuple(elements), supports=supports,
             point_masses=tuple(masses), springs=tuple(springs), rigid_links=tuple(links),
-            deck_nodes=deck, deck_width=f.number(frame, "deck_width", "frame", default=1.0),
-            symmetry_x=symmetry, name=name, description=description,
-            assumptions=tuple(assumptions))
-    except (ValueError, TypeError) as exc:
+            deck_nodes=deck, deck_width=width, symmetry_x=symmetry, name=name,
+            description=description, assumptions=tuple(assumptions))
+    except ValueError as exc:  # (InputTypeError too; a plain TypeError is a bug)
         raise f.error(f"[frame] {exc}") from None
+
+
+def _check_deck(f: Fields, X, deck, given):
+    """The deck carries the wind: at least two nodes, in order along +x on a
+    straight line (what the aeroelastic matrices need)."""
+    what = "[frame] deck_nodes" if given else "[frame] nodes (the deck by default)"
+    if len(deck) < 2:
+        raise f.error(f"{what} must name at least two deck nodes (the wind acts on the deck "
+                      f"between them), got {list(deck)}")
+    P = X[list(deck)]
+    d = np.diff(P, axis=0)
+    seg = np.linalg.norm(d, axis=1)
+    if np.any(d[:, 0] <= 0) or np.any(np.abs(d[:, 1:]).max(axis=1) > 1e-6 * seg):
+        k = int(np.flatnonzero((d[:, 0] <= 0) | (np.abs(d[:, 1:]).max(axis=1) > 1e-6 * seg))[0])
+        raise f.error(f"{what}: the deck nodes must follow one another along +x on a straight "
+                      f"line (y and z constant), but node {deck[k + 1]} at "
+                      f"{', '.join(f'{c:g}' for c in P[k + 1])} m follows node {deck[k]} at "
+                      f"{', '.join(f'{c:g}' for c in P[k])} m; list deck_nodes in order")
+
+
+def _rigid_links(f: Fields, frame, n, supports):
+    """The ``[[frame.rigid_links]]``, checked here so that errors name the entry."""
+    links, master_of = [], {}
+    for t, where in _entries(f, frame, "rigid_links"):
+        f.keys(t, where, ("master", "slave"))
+        master = _node(f, t["master"], where, "master", n)
+        slaves = t["slave"] if isinstance(t["slave"], list) else [t["slave"]]
+        for s in slaves:
+            s = _node(f, s, where, "slave", n)
+            if s == master:
+                raise f.error(f"[{where}] slave {s} is its own master")
+            if s in master_of:
+                raise f.error(f"[{where}] node {s} is already the slave of node "
+                              f"{master_of[s][0]} ([{master_of[s][1]}])")
+            if s in supports:
+                raise f.error(f"[{where}] slave node {s} also has supports ([frame.supports] "
+                              f"{s}): support its master instead")
+            master_of[s] = (master, where)
+            links.append(RigidLink(master, s))
+    for s, (m, where) in master_of.items():
+        seen = {s}
+        while m in master_of:
+            if m in seen:
+                raise f.error(f"[{where}] rigid links form a cycle through node {s}")
+            seen.add(m)
+            m = master_of[m][0]
+    return links

@@ -16,8 +16,11 @@ others still run.
 from __future__ import annotations
 
 import logging
+import os
 import sys
+import tempfile
 import traceback
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -25,7 +28,7 @@ from ..results import save_result
 from . import case1 as _case1
 from .config import RunConfig
 from .figures import fig_derivatives, fig_eigenvalues, fig_generalised_mass
-from .io import save_figure, write_bytes, write_text
+from .io import atomic_path, save_figure, write_bytes, write_text
 from .table import Table
 
 log = logging.getLogger(__name__)
@@ -77,6 +80,92 @@ def _time_history_files(cfg):
 
 PARTS = {"table1": _part_table1, "table2": _part_table2}
 
+#: The derivative overrides the parts read (``case key -> parts using it``):
+#: ``dongting`` the Fig. 15 curves, ``humen`` the Fig. 21 curves for both wind
+#: angles, ``humen@0`` / ``humen@3`` for one.
+DERIVATIVE_OVERRIDES = {"dongting": ("dongting_text",), "humen": ("table4",),
+                        "humen@0": ("table4",), "humen@3": ("table4",)}
+
+
+def check_derivative_overrides(overrides, parts=None, name="derivative_overrides",
+                               options=None) -> dict:
+    """Check every derivative override before any part runs.
+
+    Parameters
+    ----------
+    overrides : dict
+        ``case key -> table path`` (keys of :data:`DERIVATIVE_OVERRIDES`).
+    parts : sequence of str, optional
+        The parts to run; an override none of them reads gives a RuntimeWarning.
+    name : str
+        How messages name the overrides (the CLI: ``--derivatives``).
+    options : dict, optional
+        Table options (``layout``, ``convention``) the files are read with.
+
+    Returns
+    -------
+    dict
+        ``key -> path`` (str), unchanged.
+
+    Raises
+    ------
+    ValueError
+        An unknown key (the message lists the valid ones), a file that does
+        not exist or a table that cannot be read (the table's own message).
+    """
+    from ..aero import load_derivative_table  # noqa: PLC0415
+    out = {}
+    for key, path in dict(overrides or {}).items():
+        if key not in DERIVATIVE_OVERRIDES:
+            raise ValueError(f"{name} {key}={path}: unknown case key {key!r}; valid: "
+                             f"{', '.join(DERIVATIVE_OVERRIDES)}")
+        p = Path(path)
+        if not p.is_file():
+            what = "is a directory" if p.is_dir() else "does not exist"
+            raise ValueError(f"{name} {key}={path}: the file {what}")
+        try:
+            with warnings.catch_warnings():   # the part warns when it loads the table
+                warnings.simplefilter("ignore")
+                load_derivative_table(p, **dict(options or {}))
+        except ValueError as exc:
+            raise ValueError(f"{name} {key}={path}: {exc}") from None
+        if parts is not None and not set(DERIVATIVE_OVERRIDES[key]) & set(parts):
+            warnings.warn(f"the derivative override {key}={path} is not used: it is read by "
+                          f"part {', '.join(DERIVATIVE_OVERRIDES[key])}, which is not run",
+                          RuntimeWarning, stacklevel=2)
+        out[key] = str(path)
+    return out
+
+
+def _normalised_copies(overrides, options, folder: Path) -> dict:
+    """Tables read with ``options`` (e.g. the paper macro's layout), written in
+    the named layout with their convention into ``folder``, where the parts
+    read them; ``key -> path of the copy``."""
+    from ..aero import load_derivative_table, write_derivative_table  # noqa: PLC0415
+    out = {}
+    for key, path in overrides.items():
+        with warnings.catch_warnings():   # (the conversion warned when checked)
+            warnings.simplefilter("ignore")
+            t = load_derivative_table(path, **options)
+        copy = folder / f"{key}.csv"
+        with atomic_path(copy) as tmp:
+            write_derivative_table(tmp, t, t.reduced_velocities, t.convention,
+                                   source=f"{path} read with {options}; {t.source}")
+        out[key] = str(copy)
+    return out
+
+
+def _check_out_dir(out: Path) -> None:
+    """Create the output folder and check that it is writable, before any part runs."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".check.", dir=out)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise OSError(exc.errno, f"cannot write the output folder {out}: "
+                                 f"{exc.strerror or exc}") from None
+
 
 def register_part(name, fn):
     """Add a reproduction part (used by the bridge modules)."""
@@ -84,7 +173,7 @@ def register_part(name, fn):
 
 
 def reproduce(out_dir="reproduced", only=None, quick=False, derivative_overrides=None,
-              progress=True, stream=sys.stdout):
+              progress=True, stream=..., derivative_options=None):
     """Run the reproduction; returns ``(tables, failures)``.
 
     Parameters
@@ -94,15 +183,39 @@ def reproduce(out_dir="reproduced", only=None, quick=False, derivative_overrides
         Parts to run (default: all of :data:`PARTS`).
     quick : bool
         Reduced sweeps (for tests).
+    stream : file or None, optional
+        Where the tables are printed (default: ``sys.stdout`` when called;
+        None: not printed).
     derivative_overrides : dict, optional
-        ``case name -> CSV path`` for the rows that need measured derivatives.
+        ``case key -> CSV path`` for the rows that need measured derivatives
+        (keys of :data:`DERIVATIVE_OVERRIDES`); all are checked before the
+        first part runs (:func:`check_derivative_overrides`).
+    derivative_options : dict, optional
+        ``layout`` and ``convention`` of the override files (as a case
+        file's keys); the tables are then read so, and the parts get copies
+        in the named layout written to ``out_dir/derivatives/``.
     """
+    if stream is ...:
+        stream = sys.stdout
     _load_parts()
     names = list(PARTS) if not only else list(only)
     unknown = [n for n in names if n not in PARTS]
     if unknown:
         raise ValueError(f"unknown part(s) {', '.join(unknown)}; valid: {', '.join(PARTS)}")
+    options = dict(derivative_options or {})
+    bad = sorted(set(options) - {"layout", "convention"})
+    if bad:
+        raise ValueError(f"derivative_options: unknown {', '.join(bad)} (valid: layout, "
+                         f"convention)")
+    if options and not derivative_overrides:
+        raise ValueError(f"derivative_options {options} need derivative_overrides to apply to")
+    derivative_overrides = check_derivative_overrides(derivative_overrides, names,
+                                                      options=options)
     out = Path(out_dir)
+    _check_out_dir(out)
+    if options:
+        derivative_overrides = _normalised_copies(derivative_overrides, options,
+                                                  out / "derivatives")
     cfg = RunConfig(quick=quick)
     tables, failures = [], {}
     bar = _bar(len(names), progress)
@@ -168,4 +281,5 @@ def _load_parts():
                 raise
 
 
-__all__ = ["PARTS", "PartResult", "Table", "register_part", "reproduce"]
+__all__ = ["DERIVATIVE_OVERRIDES", "PARTS", "PartResult", "Table", "check_derivative_overrides",
+           "register_part", "reproduce"]

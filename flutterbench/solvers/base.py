@@ -61,6 +61,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..errors import InputTypeError
 from ..results import make_result
 from . import certificate as _certificate
 from .estimates import default_wind_speeds, estimates
@@ -232,6 +233,10 @@ class Solver:
         default cannot confirm (the candidate is only reported)."""
         return None
 
+    def _shows_progress(self, ctx) -> bool:
+        """Whether the computation advances a progress bar over the speeds."""
+        return False
+
     def _counters(self, ctx) -> dict:
         """Work done (e.g. ``{"eigen_solves": 12}``), recorded as ``count_*``."""
         return {}
@@ -287,7 +292,7 @@ class Solver:
         own = self.own_options()
         for k in options:
             if k not in COMMON_OPTIONS and k not in own:
-                raise TypeError(f"solver {self.name!r} has no option {k!r}; "
+                raise InputTypeError(f"solver {self.name!r} has no option {k!r}; "
                                 f"valid options: {', '.join(self.option_names())}")
         common = {k: options.get(k, v) for k, v in COMMON_OPTIONS.items()}
         mine = {k: options.get(k, v) for k, v in own.items()}
@@ -309,7 +314,8 @@ class Solver:
             ctx = self._setup(problem, sel.indices, **mine)
             job = Job(problem, U, sel.indices, sel.rule, sel.given, bool(common["certify"]),
                       bool(common["critical_only"]))
-            with progress_bar(len(U), f"{self.name} sweep", common["progress"]) as bar:
+            shown = common["progress"] and self._shows_progress(ctx)
+            with progress_bar(len(U), f"{self.name} sweep", shown) as bar:
                 job.progress = bar
                 out = self._compute(ctx, job)
             crit = self._critical(problem, out)
@@ -408,9 +414,20 @@ class Solver:
 
 
 def _derivative_range(ds, problem, crit):
-    """Record a derivative table's range, the points outside it, and apply
-    its out-of-range policy at the critical point (where the result depends
-    on the table)."""
+    """Record a derivative table's range and the points outside it, and apply
+    its out-of-range policy where the result depends on the table.
+
+    The verdict of a result (flutter at U_cr, or none up to the top speed)
+    rests on the derivatives at the reduced velocities its modes reach below
+    that speed.  Above the table's largest U/(fB) a clamped table holds its
+    end values, which can hide a flutter (with reduced-frequency-independent
+    derivatives no branch changes its damping), so points there, and a
+    critical point outside the table, make the result depend on values the
+    table does not have: ``'error'`` raises, ``'warn-clamp'`` warns and says
+    so in ``status_reason``, ``'clamp'`` and ``'extrapolate'`` record it.
+    Points below the table's smallest U/(fB) (low speeds, where the
+    self-excited forces, proportional to U^2, are small) are recorded only.
+    """
     d = problem.aero.derivatives
     rng = d.reduced_velocity_range
     if rng is None:
@@ -418,31 +435,44 @@ def _derivative_range(ds, problem, crit):
         return
     lo, hi = rng
     policy = getattr(d, "out_of_range", "")
+    how = "extrapolated" if policy == "extrapolate" else "clamped to its end values"
+    U = ds["wind_speed"].values
     ur = ds["reduced_velocity"].values
-    valid = np.isfinite(ur) & (ds["wind_speed"].values[:, None] > 0)
+    valid = np.isfinite(ur) & (U[:, None] > 0)
     inside = (ur >= lo) & (ur <= hi)
     ds["derivatives_in_range"] = (("wind_speed", "mode"), np.where(valid, inside, True),
                                   {"units": "1", "long_name": "derivatives in table range",
                                    "comment": f"U/(fB) of the point within the table's "
                                               f"[{lo:g}, {hi:g}]; outside, the table was "
-                                              f"{'extrapolated' if policy == 'extrapolate' else 'clamped'}"})
-    n_out = int((valid & ~inside).sum())
+                                              f"{how}"})
     ds.attrs.update({"derivatives_range": f"U/(fB) {lo:g} to {hi:g}",
                      "derivatives_out_of_range": policy,
-                     "derivatives_points_outside_range": n_out})
-    if crit.status != "flutter":
+                     "derivatives_points_outside_range": int((valid & ~inside).sum())})
+    name = getattr(d, "name", "")
+    problems = []
+    flutter = crit.status == "flutter"
+    if flutter:
+        urc = float(ds["critical_reduced_velocity"])
+        ok = lo <= urc <= hi
+        ds.attrs["derivatives_critical_in_range"] = int(ok)
+        if not ok:
+            problems.append(f"the critical point (U/(fB) = {urc:.4g}) lies outside the "
+                            f"derivative table {name!r} (U/(fB) {lo:g} to {hi:g})")
+    verdict = crit.wind_speed if flutter else float(U[-1])
+    above = valid & (ur > hi) & (U[:, None] <= verdict * (1 + 1e-9))
+    if above.any():
+        problems.append(
+            f"below {'the critical speed' if flutter else 'the top of the range'} "
+            f"({verdict:.6g} m/s) the modes reach U/(fB) = {np.nanmax(ur[above]):.4g}, outside "
+            f"the derivative table {name!r} (U/(fB) {lo:g} to {hi:g})")
+    ds.attrs["derivatives_verdict_in_range"] = int(not problems)
+    if not problems:
         return
-    urc = float(ds["critical_reduced_velocity"])
-    ok = lo <= urc <= hi
-    ds.attrs["derivatives_critical_in_range"] = int(ok)
-    if ok:
-        return
-    what = (f"the critical point (U/(fB) = {urc:.4g}) lies outside the derivative table "
-            f"{getattr(d, 'name', '')!r} (U/(fB) {lo:g} to {hi:g})")
+    what = "; ".join(problems)
     if policy == "error":
         raise ValueError(f"{what} (out_of_range='error')")
-    how = "extrapolated" if policy == "extrapolate" else "clamped to its end values"
     ds.attrs["status_reason"] = " ".join(s for s in (ds.attrs.get("status_reason", ""),
-                                                     f"{what}; the table was {how}.") if s)
+                                                     f"{what}: the table was {how} there.")
+                                         if s)
     if policy == "warn-clamp":
-        warnings.warn(f"{what}; the table was {how}", RuntimeWarning, stacklevel=4)
+        warnings.warn(f"{what}: the table was {how} there", RuntimeWarning, stacklevel=4)

@@ -86,6 +86,9 @@ class SweepSolver(Solver):
     def _stop_at_flutter(self, ctx) -> bool:
         return False
 
+    def _shows_progress(self, ctx) -> bool:
+        return True
+
     def _tolerance(self, ctx) -> float:
         return self.crossing_tol
 

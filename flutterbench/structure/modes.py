@@ -22,13 +22,15 @@ import scipy.linalg as sla
 import scipy.sparse.linalg as spla
 from scipy.spatial import cKDTree
 
-from .assembly import AssembledSystem, assemble
+from .assembly import AssembledSystem, UnstableStructureError, assemble, unstable_message
 from .model import Beam, Structure
 
 LABEL_COMPONENTS = {"LS": 0, "L": 1, "V": 2, "T": 3}
 # a mode with less of its kinetic energy in the deck is labelled by the element
 # group that carries most of the rest (e.g. "tower"), not as a deck mode
 MIN_DECK_FRACTION = 0.5
+#: largest model solved densely when ARPACK fails
+DENSE_FALLBACK = 3000
 # mirror sign of each component under the reflection x -> 2 x0 - x
 _MIRROR_SIGN = np.array([-1.0, 1.0, 1.0, 1.0, -1.0, -1.0])
 
@@ -136,7 +138,19 @@ def _solve(K, M, n, sigma):
     if n >= n_mass - 1:
         return _solve_dense(K, M, n, sigma)
     v0 = np.random.default_rng(12345).standard_normal(N)  # reproducible to the last bit
-    w, V = spla.eigsh(K.tocsc(), k=n, M=M.tocsc(), sigma=sigma, which="LM", v0=v0)
+    try:
+        w, V = spla.eigsh(K.tocsc(), k=n, M=M.tocsc(), sigma=sigma, which="LM", v0=v0)
+    except spla.ArpackError:
+        # an extreme scaling of the model (e.g. a span of hundreds of km) can
+        # keep ARPACK from building its Lanczos basis: a larger one, then the
+        # dense solution for a model small enough to hold densely
+        try:
+            w, V = spla.eigsh(K.tocsc(), k=n, M=M.tocsc(), sigma=sigma, which="LM", v0=v0,
+                              ncv=min(N - 1, max(4 * n + 1, 60)))
+        except spla.ArpackError:
+            if N > DENSE_FALLBACK:
+                raise
+            return _solve_dense(K, M, n, sigma)
     order = np.argsort(w)
     return w[order], V[:, order]
 
@@ -333,7 +347,8 @@ def natural_modes(structure, n_modes: int = 10, mass_kind: str = "lumped",
     ValueError
         ``n_modes`` not a positive integer or more than the model's modes
         (DOFs with mass); :class:`~.assembly.MechanismError` if the structure
-        is a mechanism.
+        is a mechanism, :class:`~.assembly.UnstableStructureError` if its
+        stiffness is indefinite (buckled under its prestress).
 
     Examples
     --------
@@ -349,6 +364,8 @@ def natural_modes(structure, n_modes: int = 10, mass_kind: str = "lumped",
     if n_modes > system.n_dofs:
         raise ValueError(f"n_modes={n_modes} exceeds the {system.n_dofs} DOFs of the model")
     lam, V = _solve(system.K, system.M, int(n_modes), sigma)
+    if np.any(lam < -1e-8 * np.abs(lam).max()):  # (assemble(check=True) catches it first)
+        raise UnstableStructureError(unstable_message(system.structure, 0))
     gm = np.einsum("ik,ik->k", V, system.M @ V)
     V = V / np.sqrt(gm)
     # sign convention: the largest component (over all DOFs) positive

@@ -73,6 +73,9 @@ class MultimodeSolver(ReducedFrequencySolver, SweepSolver):
             return SweepSolver._compute(self, ctx, job)
         return ReducedFrequencySolver._compute(self, ctx, job)
 
+    def _shows_progress(self, ctx):
+        return ctx.algorithm == "iteration"
+
     def _confirm(self, ctx, job, candidate):
         if ctx.algorithm == "iteration":
             return SweepSolver._confirm(self, ctx, job, candidate)
