@@ -120,6 +120,9 @@ def _solve(p):
         if args.output:
             save_result(ds, args.output)
         s = summary(ds)
+        n_fb = int(ds.attrs.get("newton_fallbacks", 0))
+        if n_fb:
+            s["newton_fallbacks"] = n_fb
         if args.json:
             print(json.dumps(s))
             return 0
@@ -132,6 +135,8 @@ def _solve(p):
                   f"({s['critical_mode_label']}), U/(fB) = {s['critical_reduced_velocity']:.3f}")
         else:
             print(f"no flutter: {s['reason']}")
+        if n_fb:
+            print(f"warning: {ds.attrs['status_reason']} (slower than the Newton path)")
         if not s["converged"]:
             print("warning: some (speed, mode) points have no converged solution "
                   "(see the result's 'converged' variable)")

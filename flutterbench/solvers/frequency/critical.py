@@ -111,7 +111,9 @@ def critical_point(problem, basis: PhysicalBasis, mode_indices, wind_speeds, opt
     info = {"critical_method": "modal estimate + Newton flutter point"}
     cands = modal_candidates(problem, mode_indices, U, n_k)
     found = []
+    why = "no modal onset in the range"
     if cands:
+        why = "Newton flutter point failed"
         lowest = cands[0][0]
         cands = [t for t in cands if t[0] <= (1 + CANDIDATE_MARGIN) * lowest]
         info["modal_estimate_wind_speed"] = lowest
@@ -130,9 +132,11 @@ def critical_point(problem, basis: PhysicalBasis, mode_indices, wind_speeds, opt
             return states, c, info
         log.info("flutter point of mode %d at %.6g m/s failed its bracket check",
                  mode_indices[c] + 1, r.U)
+        why = "bracket check failed"
         break
     log.info("critical point: modal estimate unusable; bracketing by the full-order sweep")
     info["critical_method"] = "full-order sweep bracket + Newton flutter point"
+    basis.note_fallback(f"critical point: {why} -> full-order sweep")
     sw = sweep(basis, U, mode_indices, opts, energy_fn, stop_at_flutter=True)
     if not sw.onsets:
         return None, sw, info

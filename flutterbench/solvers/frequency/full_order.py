@@ -1,6 +1,8 @@
 """``full-order``: the paper's Matrix27 method in physical coordinates."""
 from __future__ import annotations
 
+import warnings
+
 from ..base import Solver, register
 from .physical import PhysicalBasis
 from ..common import (critical_from_onsets, energy_function, prepare_speeds, select_modes,
@@ -100,19 +102,35 @@ class FullOrderSolver(Solver):
         options = dict(tol=tol, max_iter=max_iter, min_correlation=min_correlation,
                        n_eig=n_eig, stop_at_flutter=stop_at_flutter, eigen_solves=basis.n_solves,
                        eigensolver=eigensolver, critical_only=False,
-                       factorizations=basis.n_factorizations)
-        return sweep_dataset(problem, self.name, sw, idx, crit, options)
+                       factorizations=basis.n_factorizations,
+                       newton_fallbacks=basis.n_newton_fallbacks)
+        return _with_fallbacks(sweep_dataset(problem, self.name, sw, idx, crit, options), basis)
 
     def _critical_only(self, problem, basis, U, idx, opts, options):
         if opts.eigensolver != "newton":
             raise ValueError("critical_only=True needs eigensolver='newton'")
         efn = energy_function(problem, basis)
         states, c, info = critical_point(problem, basis, idx, U, opts, efn)
-        options.update(eigen_solves=basis.n_solves, factorizations=basis.n_factorizations)
+        options.update(eigen_solves=basis.n_solves, factorizations=basis.n_factorizations,
+                       newton_fallbacks=basis.n_newton_fallbacks)
         if states is None:
             sw = c
             crit = critical_from_onsets(sw.onsets, idx, U)
             ds = sweep_dataset(problem, self.name, sw, idx, crit, options)
             ds.attrs.update(info)
-            return ds
-        return critical_dataset(problem, self.name, states, c, idx, options, efn, info)
+            return _with_fallbacks(ds, basis)
+        return _with_fallbacks(
+            critical_dataset(problem, self.name, states, c, idx, options, efn, info), basis)
+
+
+def _with_fallbacks(ds, basis):
+    """Record the Newton path's fallbacks: attribute ``newton_fallbacks``
+    (count) and, when there were any, a sentence in ``status_reason`` and a
+    RuntimeWarning (a fallback can cost 100 times the Newton path)."""
+    ds.attrs["newton_fallbacks"] = int(basis.n_newton_fallbacks)
+    note = basis.fallback_summary()
+    if note:
+        old = ds.attrs.get("status_reason", "")
+        ds.attrs["status_reason"] = f"{old}; {note}" if old else note
+        warnings.warn(note, RuntimeWarning, stacklevel=3)
+    return ds

@@ -11,19 +11,34 @@ equations ``T x = 0``, ``c^H x = 1`` (2N + 2 real equations):
 - ``flutter`` (the critical point): ``p = (U, w)``, ``lambda = i w``.
 
 A Newton step needs ``T^-1`` applied to the two Jacobian columns
-``dT/dp1 x`` and ``dT/dp2 x``; with ``u_k = T^-1 dT/dp_k x`` the bordered
-system reduces to a real 2 x 2 system for ``dp`` (block elimination on the
-bordered Jacobian ``[T, J1, J2; c^H, 0, 0]``).  One sparse LU serves several
-steps: after the first step at a factorisation the iteration continues as a
-chord method (once the Newton step is small) (one back-substitution per step, the Jacobian frozen), and the
-pencil is factorised again only when the contraction rate of the steps gets
-worse than :data:`REFACTOR_RATE`.  From a close start (the previous wind
-speed, the modal estimate) that is one or two LUs per solve.
+``dT/dp1 x`` and ``dT/dp2 x`` and to the residual ``r = T x``; with
+``u_k = T^-1 dT/dp_k x`` the bordered system reduces to a real 2 x 2 system
+for ``dp`` (block elimination on the bordered Jacobian
+``[T, J1, J2; c^H, 0, 0]``).  One sparse LU serves several steps: after the
+first step at a factorisation the iteration continues as a chord method
+(once the Newton step is small; one back-substitution per step, the
+Jacobian frozen), and the pencil is factorised again only when the
+contraction rate of the steps gets worse than :data:`REFACTOR_RATE`.  From a
+close start (the previous wind speed, the modal estimate) that is one or two
+LUs per solve.
 
-Convergence is judged on the step size (relative to |lambda|, or to U and w);
-the iteration also stops on stagnation, when a full Newton step no longer
-shrinks the step: the model's round-off floor has been reached.  A result at
-the floor counts as converged when its step is below :data:`FLOOR_TOL`.
+Accuracy on fine meshes.  Every step uses the *computed* residual
+``r = T x`` (also right after a factorisation, where ``T^-1 T x = x`` would
+save a column): the iteration is then an iterative refinement whose
+accuracy is set by the residual, not by the LU.  The LU's backward error
+grows with K's conditioning, ``(L/h)^4`` for a beam of elements of length h;
+a step that trusted it moved the flutter speed by 1e-6 relative on a
+3000 m deck with 3 m elements, every time the pencil was factorised again,
+so the iteration never converged.  The residual's ``K x`` is formed in
+extended precision (:meth:`.pencil.Pencil.products`).
+
+Stopping.  Convergence is judged on the step size (relative to |lambda|,
+or to U and w) against ``max(tol, FLOOR_FACTOR * floor)``, where ``floor``
+is the step that the residual's own round-off
+(:meth:`.pencil.Pencil.residual_noise`) would cause, measured at every new
+Jacobian with one more back-substitution: the tolerance follows the model's
+round-off floor rather than an absolute number.  ``reason`` says ``'step'``
+(below ``tol``) or ``'floor'`` (below the floor bound, above ``tol``).
 """
 from __future__ import annotations
 
@@ -35,8 +50,8 @@ import numpy as np
 REFACTOR_RATE = 0.2
 #: chord steps follow a Newton step only once its relative size is below this
 CHORD_START = 0.02
-#: a stagnating iteration whose relative step is below this is at the round-off floor
-FLOOR_TOL = 1e-6
+#: a step below this multiple of the measured round-off floor counts as converged
+FLOOR_FACTOR = 10.0
 #: largest relative change of lambda (or of U, w) allowed in one step
 MAX_STEP = 0.25
 
@@ -56,6 +71,8 @@ class NewtonResult:
     reason: str = ""
     #: the last LU used (reusable by a nearby solve)
     factor: object = field(default=None, repr=False)
+    #: relative step that the residual's round-off alone causes (measured)
+    floor: float = 0.0
 
     @property
     def damping_ratio(self) -> float:
@@ -119,10 +136,11 @@ def newton(pencil, kind, x0, p0, *, U=None, tol=1e-10, max_iter=30, c=None,
     Returns
     -------
     NewtonResult
-        ``reason`` is ``'step'`` (step below ``tol``), ``'floor'`` (stagnation
-        at a step below :data:`FLOOR_TOL`: the round-off floor), or why it
-        failed: ``'omega->0'``, ``'singular'``, ``'slow'``, ``'max_iter'``.
-        Its ``factor`` is the last LU (for reuse).
+        ``reason`` is ``'step'`` (step below ``tol``), ``'floor'`` (step
+        below :data:`FLOOR_FACTOR` times the measured round-off floor
+        ``floor``, which is above ``tol``), or why it failed: ``'omega->0'``,
+        ``'singular'``, ``'slow'``, ``'max_iter'``.  Its ``factor`` is the
+        last LU (for reuse).
     """
     if kind not in ("eigen", "flutter"):
         raise ValueError(f"kind must be 'eigen' or 'flutter', got {kind!r}")
@@ -135,11 +153,17 @@ def newton(pencil, kind, x0, p0, *, U=None, tol=1e-10, max_iter=30, c=None,
     new_epoch = True       # Jacobian columns to (re)compute with F
     fresh = False          # F was made at the current iterate
     prev_eta = eta = np.inf
+    floor = 0.0
     n_factor = 0
 
     def result(ok, it, reason):
         lam_, U_, om_ = _params(kind, p, Uf)
-        return NewtonResult(lam_, U_, om_, x, ok, it, n_factor, eta, reason, F)
+        return NewtonResult(lam_, U_, om_, x, ok, it, n_factor, eta, reason, F, floor)
+
+    def relative(dp, lam, Ut, om):
+        scale = (np.array([abs(lam), abs(lam)]) if kind == "eigen"
+                 else np.array([abs(Ut), abs(om)]))
+        return float(np.max(np.abs(dp) / scale))
 
     for it in range(1, max_iter + 1):
         lam, Ut, om = _params(kind, p, Uf)
@@ -154,37 +178,32 @@ def newton(pencil, kind, x0, p0, *, U=None, tol=1e-10, max_iter=30, c=None,
         prods = pencil.products(x)
         r, J1, J2 = _columns(pencil, prods, kind, lam, Ut, om, residual_only=not new_epoch)
         if new_epoch:
-            if fresh:
-                u = F.solve(np.column_stack([J1, J2]))
-                w = x                               # T^-1 T x at the factor point
-            else:
-                u = F.solve(np.column_stack([J1, J2, r]))
-                w = u[:, 2]
-            u1, u2 = u[:, 0], u[:, 1]
+            noise = pencil.residual_noise(prods, lam)
+            u = F.solve(np.column_stack([J1, J2, r, noise]))
+            u1, u2, w, z = u.T
             a1, a2 = np.vdot(c, u1), np.vdot(c, u2)
             A = np.array([[a1.real, a2.real], [a1.imag, a2.imag]])
+            try:
+                gz = np.vdot(c, z)
+                floor = relative(np.linalg.solve(A, np.array([gz.real, gz.imag])), lam, Ut, om)
+            except np.linalg.LinAlgError:
+                return result(False, it, "singular")
             new_epoch = False
         else:
             w = F.solve(r)
         g = -np.vdot(c, w)
-        try:
-            dp = np.linalg.solve(A, np.array([g.real, g.imag]))
-        except np.linalg.LinAlgError:
-            return result(False, it, "singular")
+        dp = np.linalg.solve(A, np.array([g.real, g.imag]))
         dx = -w - u1 * dp[0] - u2 * dp[1]
-        scale = (np.array([abs(lam), abs(lam)]) if kind == "eigen"
-                 else np.array([abs(Ut), abs(om)]))
-        eta = float(np.max(np.abs(dp) / scale))
+        eta = relative(dp, lam, Ut, om)
         t = min(1.0, MAX_STEP / eta) if eta > 0 else 1.0
         p = p + t * dp
         x = x + t * dx
         x = x / np.vdot(c, x)
         if eta <= tol:
             return result(True, it, "step")
-        rate = eta / prev_eta
-        if fresh and rate > 0.5 and eta <= FLOOR_TOL:
-            # a full Newton step that no longer shrinks the step: round-off floor
+        if eta <= FLOOR_FACTOR * floor:
             return result(True, it, "floor")
+        rate = eta / prev_eta
         if (fresh and eta > CHORD_START) or (not fresh and rate > REFACTOR_RATE):
             F = None          # far from the solution, or slow chord steps: refactorise
         fresh = False

@@ -19,6 +19,17 @@ central differences of the derivative set (smooth for Theodorsen's; an
 approximate Jacobian only slows Newton's method down, it never moves its
 solution, which is fixed by the exact residual).
 
+Residuals.  For a smooth shape x on a fine mesh, ``K x`` is a sum of terms
+up to ``(L/h)^4`` times larger than the result (a beam's stiffness rows
+cancel on rigid-body and low-order motion), so in double precision the
+residual of the flow-free part has a round-off floor that grows like
+``(L/h)^4`` and caps what Newton's method can reach.  :meth:`Pencil.products`
+therefore forms ``K x`` (the only product with that cancellation) in
+extended precision (``numpy.longdouble``, 64-bit mantissa on x86-64), and
+:meth:`Pencil.residual_noise` bounds what is left (``eps |K| |x|`` and the
+double-precision terms), from which :func:`.newton.newton` measures the
+round-off floor of its steps on the model instead of assuming one.
+
 Nothing here forms a dense N x N array: memory is O(nnz) for the pencil
 and O(nnz(L + U)) for a factorisation.
 """
@@ -34,6 +45,46 @@ from ...problem import FlutterProblem, damping_operator
 
 #: relative step of the central differences of the derivatives in K
 DERIVATIVE_STEP = 1e-4
+#: floating type of the precise products ``K x`` (see the module docstring)
+PRECISE = np.longdouble
+#: unit round-off of :data:`PRECISE` and of double precision
+EPS_PRECISE = float(np.finfo(PRECISE).eps) / 2
+EPS_DOUBLE = float(np.finfo(float).eps) / 2
+#: non-zeros per block of a precise product (bounds its temporary memory)
+PRECISE_BLOCK = 1 << 21
+
+
+def precise_matvec(A, x, data=None):
+    """``A x`` accumulated in :data:`PRECISE` for a CSR matrix A and complex x.
+
+    ``data`` may hold ``A.data`` already converted to :data:`PRECISE`.
+
+    Returns
+    -------
+    complex ndarray of :data:`PRECISE` parts, shape (N,)
+    """
+    x = np.asarray(x, complex)
+    n = A.shape[0]
+    parts = (x.real.astype(PRECISE), x.imag.astype(PRECISE))
+    out = np.zeros(n, np.result_type(PRECISE, 1j))
+    indptr, indices = A.indptr, A.indices
+    data = A.data if data is None else data
+    r0 = 0
+    while r0 < n:
+        # rows [r0, r1) holding about PRECISE_BLOCK non-zeros
+        r1 = int(np.searchsorted(indptr, indptr[r0] + PRECISE_BLOCK, side="right")) - 1
+        r1 = min(max(r1, r0 + 1), n)
+        a, b = indptr[r0], indptr[r1]
+        if b > a:
+            d = np.asarray(data[a:b], PRECISE)
+            idx = indices[a:b]
+            full = np.flatnonzero(np.diff(indptr[r0:r1 + 1]) > 0)
+            starts = indptr[r0:r1][full] - a
+            blk = out[r0:r1]
+            blk.real[full] = np.add.reduceat(d * parts[0][idx], starts)
+            blk.imag[full] = np.add.reduceat(d * parts[1][idx], starts)
+        r0 = r1
+    return out
 
 
 def _probe_damping(problem):
@@ -96,6 +147,15 @@ class Pencil:
         self.K = sysm.K.tocsr()
         C = problem.structural_damping()
         self.C = None if C is None or self.cC == 0.0 else sp.csr_matrix(C)
+        d = problem.damping
+        #: C = alpha M + beta K (C x is formed from the precise K x)
+        self.alpha, self.beta = (0.0, 0.0) if d is None else (float(d.alpha), float(d.beta))
+        self.K.sum_duplicates()
+        self._absK = sp.csr_matrix((np.abs(self.K.data), self.K.indices, self.K.indptr),
+                                   shape=self.K.shape)
+        self._absM = abs(self.M).tocsr()
+        self._K_precise = None
+        self._signs = np.where(np.random.default_rng(0).random(n) < 0.5, -1.0, 1.0)
         self.P = [problem.aero.patterns[k].tocsr() for k in names]
         terms = [self.M, self.K] + ([self.C] if self.C is not None else []) + self.P
         union = sum(abs(t) for t in terms).tocsr()
@@ -128,9 +188,6 @@ class Pencil:
         self._Md, self._Kd = dense(self.M), dense(self.K)
         self._Cd = None if self.C is None else dense(self.C)
         self._Pd = [positions(P) for P in self.P]
-        zero = sp.csr_matrix((n, n))
-        self._struct = sp.vstack([self.M, self.K, zero if self.C is None else self.C],
-                                 format="csr")
         # union pattern of the derivative patterns and the map c -> its non-zeros
         Pu = sum(abs(P) for P in self.P).tocsr()
         Pu.sum_duplicates()
@@ -223,11 +280,36 @@ class Pencil:
         return Factor(lu, self.perm, complex(lam), float(U), float(omega))
 
     def products(self, x):
-        """Structural products ``(x, M x, K x, C x)`` reused by :meth:`apply`."""
+        """Structural products ``(x, M x, K x, C x)`` reused by :meth:`apply`.
+
+        ``K x`` (and ``C x = alpha M x + beta K x``) are accumulated in
+        extended precision (:func:`precise_matvec`), ``M x`` in double.
+        """
         x = np.asarray(x, complex)
-        y = self._struct @ np.column_stack([x.real, x.imag])
-        y = (y[:, 0] + 1j * y[:, 1]).reshape(-1, self.n)
-        return x, y[0], y[1], y[2]
+        Mx = self.M @ x
+        if self._K_precise is None:
+            self._K_precise = self.K.data.astype(PRECISE)
+        Kx = precise_matvec(self.K, x, self._K_precise)
+        Cx = self.alpha * Mx + self.beta * Kx if self.C is not None else np.zeros(self.n)
+        return x, Mx, Kx, Cx
+
+    def residual_noise(self, prods, lam):
+        """Bound of the round-off in the residual ``T x`` of :meth:`apply`.
+
+        ``eps_K |K| |x| (1 + |lambda c_C beta|) + eps (|lambda|^2 |M| |x| + |T x|)``
+        with ``eps_K`` the unit round-off of the precise products, with fixed
+        pseudo-random signs (a typical error vector, not a worst case).
+
+        Returns
+        -------
+        float ndarray, shape (N,)
+        """
+        x, Mx, Kx, _ = prods
+        ax = np.abs(x)
+        lam = complex(lam)
+        big = (EPS_PRECISE * (1.0 + abs(lam * self.cC * self.beta))) * (self._absK @ ax)
+        small = EPS_DOUBLE * (abs(lam) ** 2 * (self._absM @ ax) + np.abs(Kx).astype(float))
+        return self._signs * (big + small)
 
     def _aero_apply(self, coef, x):
         """``(sum_j coef_j P_j) x`` on the union pattern of the P_j."""
@@ -262,6 +344,7 @@ class Pencil:
                 coef = dc[k]
             else:
                 raise ValueError(f"unknown operator {k!r}; valid: T, lam, omega, U")
+            v = v.astype(complex)       # precise parts (K x) rounded once, here
             if np.any(coef != 0.0):
                 v = v + self._aero_apply(coef, x)
             out[k] = v

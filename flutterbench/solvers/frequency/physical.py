@@ -52,6 +52,10 @@ class PhysicalBasis:
         C = problem.structural_damping()
         self.C = None if C is None else C.tocsc()
         self.n_solves = 0
+        #: solves where the Newton path failed and a slower method took over
+        self.n_newton_fallbacks = 0
+        #: short reason -> count of those fallbacks
+        self.fallbacks = {}
         self._pencil = None
 
     @property
@@ -64,6 +68,19 @@ class PhysicalBasis:
     @property
     def n_factorizations(self) -> int:
         return 0 if self._pencil is None else self._pencil.n_factorizations
+
+    def note_fallback(self, reason: str):
+        """Count one fallback from the Newton path (``reason``: a short phrase)."""
+        self.n_newton_fallbacks += 1
+        self.fallbacks[reason] = self.fallbacks.get(reason, 0) + 1
+
+    def fallback_summary(self) -> str:
+        """One line on the fallbacks so far ('' if none), for a result's
+        ``status_reason`` and the command line."""
+        if not self.n_newton_fallbacks:
+            return ""
+        what = ", ".join(f"{k} x{v}" for k, v in sorted(self.fallbacks.items()))
+        return f"{self.n_newton_fallbacks} fallback(s) from the Newton path: {what}"
 
     def initial(self, j):
         """Eigenvalue and vector of natural mode j (0-based) at U = 0."""
@@ -164,6 +181,7 @@ class PhysicalBasis:
         if r.reason == "omega->0" or heavy:
             return TrackState(U, complex(np.nan, np.nan), prev.vec, False, r.n_iter, np.nan,
                               overdamped=True)
+        self.note_fallback(f"eigen solve {r.reason} -> Arnoldi iteration")
         return None
 
     def flutter_point(self, a, b, opts):
@@ -182,11 +200,16 @@ class PhysicalBasis:
                            max_iter=max(opts.max_iter, 30), factor=F)
         self.n_solves += r.n_factor
         span = b.U - a.U
-        if not (r.converged and a.U - 1e-6 * span <= r.U <= b.U + 1e-6 * span):
+        if not r.converged:
+            self.note_fallback(f"flutter point {r.reason} -> Brent")
+            return None
+        if not a.U - 1e-6 * span <= r.U <= b.U + 1e-6 * span:
+            self.note_fallback("flutter point outside its bracket -> Brent")
             return None
         x = r.x / np.linalg.norm(r.x)
         corr = min(correlation(a.vec, x), correlation(b.vec, x))
         if corr < opts.min_correlation:
+            self.note_fallback("flutter point of another mode -> Brent")
             return None
         return TrackState(float(r.U), complex(0.0, r.omega), x, True, r.n_iter, corr,
                           factor=r.factor)
