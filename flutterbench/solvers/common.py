@@ -4,10 +4,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..results import make_result
-from ..structure.modes import deck_energy
+from ..structure.modes import deck_energy, deck_energy_matrices
 from .base import check_wind_speeds
 from .estimates import default_wind_speeds, estimates
-from .frequency.ksearch import ksearch_sweep
+from .frequency.ksearch import branch_onsets, branch_table, k_grid, track_branches
 
 
 def select_modes(problem, modes, limit=None):
@@ -74,17 +74,25 @@ def sweep_dataset(problem, solver, sw, mode_indices, critical, options):
     return ds
 
 
+def modal_energy_shares(E, Q):
+    """Deck energy shares ``q^H E_c q / sum_c`` of modal vectors.
+
+    E : (4, m, m) from :func:`~flutterbench.structure.modes.deck_energy_matrices`;
+    Q : complex (..., m).  Returns (..., 4); NaN where Q is.
+    """
+    e = np.einsum("...i,cij,...j->...c", np.conj(Q), E, Q).real
+    tot = e.sum(axis=-1, keepdims=True)
+    return e / np.where(tot > 0, tot, 1.0)
+
+
 def ksearch_dataset(problem, solver, model, Phi, mode_numbers, labels, nat_freq, U,
                     options, n_k=300):
     """Run the K-search on a reduced model and package the result."""
-    lam, vecs, onsets = ksearch_sweep(model, U, n_k)
-    m = lam.shape[1]
-    energy = np.full((len(U), m, 4), np.nan)
-    for i in range(len(U)):
-        for j in range(m):
-            if vecs[i][j] is not None:
-                share, _ = deck_energy(problem.system, np.abs(Phi @ vecs[i][j])[:, None])
-                energy[i, j] = share[0]
+    branches = track_branches(model, k_grid(model, U, n_k), range(model.Mg.shape[0]))
+    onsets = branch_onsets(model, branches, U)
+    w, Q, _ = branch_table(model, branches, U)
+    lam = 1j * w
+    energy = modal_energy_shares(deck_energy_matrices(problem.system, Phi), Q)
     if onsets:
         j = min(onsets, key=lambda k: onsets[k][0])
         Uc, wc = onsets[j]

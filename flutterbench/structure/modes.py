@@ -211,6 +211,40 @@ def deck_energy(system: AssembledSystem, shapes):
     return share, np.clip(frac, 0.0, 1.0)
 
 
+def deck_energy_matrices(system: AssembledSystem, basis):
+    """Deck kinetic-energy matrices of a basis, for shares of vectors in it.
+
+    ``E_c = Phi_c^T M_cc Phi_c`` for the deck's vertical, lateral,
+    torsional and longitudinal DOFs c (the components of
+    :func:`deck_energy`), so that the energy of a (complex) combination
+    ``x = Phi q`` is ``q^H E_c q``: per vector an m x m product instead of
+    an N-vector.  With a lumped (diagonal) M_cc that equals
+    ``deck_energy(system, abs(Phi q))``.
+
+    Parameters
+    ----------
+    system : AssembledSystem
+    basis : ndarray, shape (nq, m)
+
+    Returns
+    -------
+    ndarray, shape (4, m, m)
+    """
+    st = system.structure
+    full_to_q = -np.ones(st.n_dofs, int)
+    full_to_q[system.dofs] = np.arange(len(system.dofs))
+    M = system.M.tocsr()
+    deck = np.asarray(st.deck_nodes, int)
+    Phi = np.atleast_2d(np.asarray(basis).T).T
+    out = []
+    for comp in (2, 1, 3, 0):  # V, L, T, LS
+        q = full_to_q[6 * deck + comp]
+        q = q[q >= 0]
+        P = Phi[q]
+        out.append(P.T @ (M[q][:, q] @ P))
+    return np.array(out)
+
+
 def mirror_symmetry(system: AssembledSystem, full_shapes):
     """Correlation of each deck mode shape with its mirror image.
 

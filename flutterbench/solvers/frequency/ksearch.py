@@ -13,6 +13,15 @@ sign from positive (decaying) to negative (growing): there w is real and
 is the flutter frequency, and ``U = B w / K`` the critical speed.  Off the
 critical point, the branch's complex w at ``U = B Re(w) / K`` gives the
 k-method's damping estimate ``lambda = i w``.
+
+The per-speed table (:func:`branch_table`) is filled from the branches'
+eigen-solutions on the K grid: each (branch, speed) starts from the
+interpolation between the two grid points whose speeds bracket U and is
+polished by Newton's method on the small nonlinear eigenproblem
+``P(w; K = B Re(w) / U) q = 0``, ``c^H q = 1``, all (branch, speed) pairs at
+once (batched m x m solves), to round-off; no root finding with a dense
+eigen-solve per evaluation (:func:`branch_at_speed`, kept as the reference
+and as the fallback of a pair whose Newton iteration fails).
 """
 from __future__ import annotations
 
@@ -72,6 +81,21 @@ class ReducedModel:
     alpha: float = 0.0
     beta: float = 0.0
     modified: bool = False
+    #: optional ``aero_many(K) -> (Ks, Cs)`` for an array K of shape (n,), giving
+    #: arrays of shape (n, m, m) (default: ``aero`` called for each K)
+    aero_many: callable = None
+
+    def aero_at(self, K):
+        """``(Ks, Cs)`` at every K of a 1-D array, shape (n, m, m) each."""
+        K = np.asarray(K, float)
+        if self.aero_many is not None:
+            return self.aero_many(K)
+        pairs = [self.aero(float(k)) for k in K]
+        m = self.Mg.shape[0]
+        if not pairs:
+            return np.zeros((0, m, m)), np.zeros((0, m, m))
+        return (np.array([a for a, _ in pairs], float).reshape(-1, m, m),
+                np.array([b for _, b in pairs], float).reshape(-1, m, m))
 
     def coefficients(self, K):
         Ks, Cs = self.aero(K)
@@ -108,6 +132,18 @@ def _match(w, Q, ref_vec, ref_w):
     return int(np.argmax(c - 1e-3 * dist))
 
 
+def _match_many(w, Q, refs, ref_w):
+    """:func:`_match` for several branches at once: indices (b,) and the
+    Eq. (15) correlations of the picks (b,); refs has shape (b, m)."""
+    num = np.abs(np.conj(refs) @ Q) ** 2                          # (b, r)
+    den = (np.einsum("bi,bi->b", np.conj(refs), refs).real[:, None]
+           * np.einsum("ij,ij->j", np.conj(Q), Q).real[None, :])
+    c = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
+    dist = np.abs(w[None, :] - ref_w[:, None]) / np.maximum(np.abs(ref_w), 1e-300)[:, None]
+    pick = np.argmax(c - 1e-3 * dist, axis=1)
+    return pick, c[np.arange(len(pick)), pick]
+
+
 @dataclass
 class Branch:
     K: np.ndarray        # descending reduced frequencies
@@ -132,11 +168,12 @@ def track_branches(model: ReducedModel, K_grid, start_modes, min_correlation=0.8
         branches.append(Branch([K_grid[0]], [w0[i]], [Q0[:, i]], j))
     for K in K_grid[1:]:
         w, Q = model.solve(K)
-        for br in branches:
-            i = _match(w, Q, br.Q[-1], br.w[-1])
-            if i is None:
-                continue
-            if correlation(br.Q[-1], Q[:, i]) < min_correlation and max_refine > 0:
+        if len(w) == 0 or not branches:
+            continue
+        picks, corr = _match_many(w, Q, np.array([br.Q[-1] for br in branches]),
+                                  np.array([br.w[-1] for br in branches]))
+        for br, i, ci in zip(branches, picks, corr):
+            if ci < min_correlation and max_refine > 0:
                 # refine between the last K and this one
                 sub = np.geomspace(br.K[-1], K, 4)[1:-1]
                 for Ks in sub:
@@ -196,6 +233,200 @@ def branch_at_speed(model: ReducedModel, br: Branch, U):
     return np.nan + 0j, None
 
 
+#: relative step of the central differences of the modal aerodynamics in K
+AERO_STEP = 1e-5
+#: Newton iterations of the table polish, and its convergence (relative step)
+TABLE_ITER = 12
+TABLE_TOL = 1e-14
+
+
+def _bracketing_interval(Us, u):
+    """First grid interval ``[i, i+1]`` whose speeds bracket u, or -1."""
+    s = (Us[:-1] - u) * (Us[1:] - u) <= 0
+    return int(np.argmax(s)) if s.any() else -1
+
+
+def _table_starts(model, branches, U):
+    """Start points (i, j, w0, q0) of the table polish, by linear
+    interpolation between the grid points that bracket each speed."""
+    rows = []
+    for j, br in enumerate(branches):
+        Us = br.speeds(model.width)
+        for i, u in enumerate(U):
+            if u == 0:
+                continue
+            k = _bracketing_interval(Us, u)
+            if k < 0:
+                continue
+            d = Us[k + 1] - Us[k]
+            t = (u - Us[k]) / d if d != 0 else 0.0
+            qa, qb = br.Q[k], br.Q[k + 1]
+            ph = np.vdot(qb, qa)
+            qb = qb * (ph / abs(ph)) if abs(ph) > 0 else qb
+            rows.append((i, j, k, br.w[k] + t * (br.w[k + 1] - br.w[k]), (1 - t) * qa + t * qb))
+    return rows
+
+
+def _polish(model, U, w, q, tol=TABLE_TOL, max_iter=TABLE_ITER):
+    """Newton's method on ``P(w; B Re(w) / U) q = 0``, ``c^H q = 1`` for many
+    (speed, start) pairs at once.
+
+    Parameters
+    ----------
+    U : ndarray, shape (n,), m/s (positive)
+    w : complex ndarray, shape (n,), rad/s: start frequencies
+    q : complex ndarray, shape (n, m): start vectors
+
+    Returns
+    -------
+    w, q : as the input, converged values (q of unit norm)
+    ok : bool ndarray, shape (n,)
+    """
+    n, m = q.shape
+    if n == 0:
+        return w, q, np.zeros(0, bool)
+    B = model.width
+    Mg, Kg = model.Mg, model.Kg
+    C1 = 1j * (model.alpha * Mg + model.beta * Kg)
+    cubic = model.modified and model.beta != 0.0
+    c = q / np.einsum("ij,ij->i", q.conj(), q).real[:, None]
+    w = np.asarray(w, complex).copy()
+    q = q / np.einsum("ij,ij->i", c.conj(), q)[:, None]
+    eta = np.full(n, np.inf)
+    active = np.ones(n, bool)
+    for _ in range(max_iter):
+        a = np.flatnonzero(active)
+        if a.size == 0:
+            break
+        wa, qa, ua = w[a], q[a], U[a]
+        K = B * wa.real / ua
+        if np.any(~(K > 0)):
+            bad = a[~(K > 0)]
+            eta[bad], active[bad] = np.inf, False
+            keep = K > 0
+            a, wa, qa, ua, K = a[keep], wa[keep], qa[keep], ua[keep], K[keep]
+            if a.size == 0:
+                break
+        h = AERO_STEP
+        Ks, Cs = model.aero_at(np.concatenate([K, K * (1 + h), K * (1 - h)]))
+        k = a.size
+        Ks0, Cs0 = Ks[:k], Cs[:k]
+        dKs = (Ks[k:2 * k] - Ks[2 * k:]) / (2 * h * K)[:, None, None]
+        dCs = (Cs[k:2 * k] - Cs[2 * k:]) / (2 * h * K)[:, None, None]
+        W = wa[:, None, None]
+        C2 = -(Mg + Ks0 + 1j * Cs0)
+        P = Kg + W * C1 + W**2 * C2
+        dPw = C1 + 2 * W * C2
+        dPK = -W**2 * (dKs + 1j * dCs)
+        if cubic:
+            C3 = -1j * model.beta * Ks0
+            P = P + W**3 * C3
+            dPw = dPw + 3 * W**2 * C3
+            dPK = dPK - 1j * model.beta * W**3 * dKs
+        r = np.einsum("kij,kj->ki", P, qa)
+        J1 = np.einsum("kij,kj->ki", dPw + dPK * (B / ua)[:, None, None], qa)
+        J2 = 1j * np.einsum("kij,kj->ki", dPw, qa)
+        try:
+            sol = np.linalg.solve(P, np.stack([J1, J2, r], axis=2))
+        except np.linalg.LinAlgError:
+            sol = np.stack([np.linalg.lstsq(Pk, np.column_stack([j1, j2, rk]), rcond=None)[0]
+                            for Pk, j1, j2, rk in zip(P, J1, J2, r)])
+        ca = c[a].conj()
+        a1 = np.einsum("ki,ki->k", ca, sol[:, :, 0])
+        a2 = np.einsum("ki,ki->k", ca, sol[:, :, 1])
+        g = -np.einsum("ki,ki->k", ca, sol[:, :, 2])
+        A = np.stack([np.stack([a1.real, a2.real], 1), np.stack([a1.imag, a2.imag], 1)], 1)
+        det = A[:, 0, 0] * A[:, 1, 1] - A[:, 0, 1] * A[:, 1, 0]
+        safe = np.where(det != 0, det, 1.0)
+        d0 = (g.real * A[:, 1, 1] - A[:, 0, 1] * g.imag) / safe
+        d1 = (A[:, 0, 0] * g.imag - A[:, 1, 0] * g.real) / safe
+        dq = -sol[:, :, 2] - sol[:, :, 0] * d0[:, None] - sol[:, :, 1] * d1[:, None]
+        step = np.hypot(d0, d1) / np.maximum(np.abs(wa), 1e-300)
+        t = np.minimum(1.0, 0.1 / np.maximum(step, 1e-300))   # at most 10 % per step
+        w[a] = wa + t * (d0 + 1j * d1)
+        qn = qa + t[:, None] * dq
+        q[a] = qn / np.einsum("ki,ki->k", ca, qn)[:, None]
+        eta[a] = np.where(det != 0, step, np.inf)
+        active[a] = (eta[a] > tol) & np.isfinite(eta[a])
+    # converged, or stalled at round-off (a relative step of 1e-11 is far below
+    # any use of the table; the caller checks the branch is still the same)
+    ok = eta <= 1e-11
+    q = q / np.linalg.norm(q, axis=1)[:, None]
+    return w, q, ok
+
+
+def branch_table(model: ReducedModel, branches, wind_speeds):
+    """Every branch at every wind speed (the k-method's ``w`` at ``U = B Re w / K``).
+
+    Parameters
+    ----------
+    branches : list of Branch
+        From :func:`track_branches`.
+    wind_speeds : array_like, shape (n,), m/s
+
+    Returns
+    -------
+    w : complex ndarray, shape (n, b), rad/s (NaN where a branch does not
+        reach the speed; at U = 0 the still-air frequency)
+    Q : complex ndarray, shape (n, b, m): unit vectors (NaN where w is)
+    n_fallback : int
+        Pairs whose Newton polish failed and were root-found instead
+        (:func:`branch_at_speed`).
+    """
+    U = np.asarray(wind_speeds, float)
+    m = model.Mg.shape[0]
+    nb = len(branches)
+    w = np.full((len(U), nb), np.nan + 0j)
+    Q = np.full((len(U), nb, m), np.nan + 0j)
+    if np.any(U == 0) and nb:
+        w0, Q0 = model.still_air()
+        w_nat = np.sqrt(np.diag(model.Kg) / np.diag(model.Mg))
+        for j, br in enumerate(branches):
+            e = np.zeros(m, complex)
+            e[br.mode] = 1
+            k0 = _match(w0, Q0, e, w_nat[br.mode])
+            w[U == 0, j] = w0[k0]
+            Q[U == 0, j] = Q0[:, k0]
+    rows = _table_starts(model, branches, U)
+    if not rows:
+        return w, Q, 0
+    ii = np.array([r[0] for r in rows])
+    jj = np.array([r[1] for r in rows])
+    ws, qs, ok = _polish(model, U[ii], np.array([r[3] for r in rows]),
+                         np.array([r[4] for r in rows]))
+    # the polished pair must continue its branch: close to its start, same shape
+    start_q = np.array([r[4] for r in rows])
+    start_w = np.array([r[3] for r in rows])
+    corr = (np.abs(np.einsum("ki,ki->k", start_q.conj(), qs)) ** 2
+            / np.einsum("ki,ki->k", start_q.conj(), start_q).real)
+    ok &= (np.abs(ws - start_w) <= 0.1 * np.abs(start_w)) & (corr >= 0.9)
+    w[ii[ok], jj[ok]] = ws[ok]
+    Q[ii[ok], jj[ok]] = qs[ok]
+    n_fallback = 0
+    for r in np.flatnonzero(~ok):
+        i, j = ii[r], jj[r]
+        wf, qf = branch_at_speed(model, branches[j], U[i])
+        w[i, j] = wf
+        if qf is not None:
+            Q[i, j] = qf
+        n_fallback += 1
+    return w, Q, n_fallback
+
+
+def branch_onsets(model: ReducedModel, branches, wind_speeds):
+    """Onsets ``{branch index: (U_cr, w_cr)}`` within the speed range."""
+    U = np.asarray(wind_speeds, float)
+    onsets = {}
+    for j, br in enumerate(branches):
+        hit = branch_onset(model, br)
+        if hit is not None:
+            Kc, wc = hit
+            Uc = model.width * wc.real / Kc
+            if U[0] <= Uc <= U[-1]:
+                onsets[j] = (Uc, wc.real)
+    return onsets
+
+
 def k_grid(model: ReducedModel, wind_speeds, n=300):
     """Descending K grid covering the speeds for every branch."""
     U = np.asarray(wind_speeds, float)
@@ -208,8 +439,14 @@ def k_grid(model: ReducedModel, wind_speeds, n=300):
     return np.geomspace(K_hi, K_lo, n)
 
 
-def ksearch_sweep(model: ReducedModel, wind_speeds, n_k=300):
+def ksearch_sweep(model: ReducedModel, wind_speeds, n_k=300, table=True):
     """Branches, eigenvalues ``lambda = i w`` at the speeds, and onsets.
+
+    Parameters
+    ----------
+    table : bool
+        Fill ``lam`` and ``vecs`` (:func:`branch_table`); False returns
+        NaN / None there (only the onsets are wanted).
 
     Returns
     -------
@@ -220,28 +457,11 @@ def ksearch_sweep(model: ReducedModel, wind_speeds, n_k=300):
     U = np.asarray(wind_speeds, float)
     m = model.Mg.shape[0]
     branches = track_branches(model, k_grid(model, U, n_k), range(m))
-    w_nat = np.sqrt(np.diag(model.Kg) / np.diag(model.Mg))
     lam = np.full((len(U), m), np.nan + 0j)
     vecs = [[None] * m for _ in U]
-    w0, Q0 = model.still_air()
-    for j, br in enumerate(branches):
-        e = np.zeros(m, complex)
-        e[j] = 1
-        k0 = _match(w0, Q0, e, w_nat[j])
-        for i, u in enumerate(U):
-            if u == 0:
-                lam[i, j] = 1j * w0[k0]
-                vecs[i][j] = Q0[:, k0]
-            else:
-                w, q = branch_at_speed(model, br, u)
-                lam[i, j] = 1j * w
-                vecs[i][j] = q
-    onsets = {}
-    for j, br in enumerate(branches):
-        hit = branch_onset(model, br)
-        if hit is not None:
-            Kc, wc = hit
-            Uc = model.width * wc.real / Kc
-            if U[0] <= Uc <= U[-1]:
-                onsets[j] = (Uc, wc.real)
-    return lam, vecs, onsets
+    if table:
+        w, Q, _ = branch_table(model, branches, U)
+        lam = 1j * w
+        for i, j in zip(*np.nonzero(np.isfinite(w))):
+            vecs[i][j] = Q[i, j]
+    return lam, vecs, branch_onsets(model, branches, U)

@@ -51,6 +51,14 @@ class ModalBasis:
         Cs = np.tensordot(np.where(self.stiff_mask, 0.0, d), self.patterns, axes=1)
         return Ks, Cs
 
+    def unit_many(self, K):
+        """:meth:`unit` at every K of a 1-D array: ``(Ks, Cs)``, shape (n, m, m) each."""
+        d = np.asarray(self.problem.aero.derivatives(np.asarray(K, float)))   # (18, n)
+        s = np.asarray(self.stiff_mask, bool)[:, None]
+        Ks = np.tensordot(np.where(s, d, 0.0).T, self.patterns, axes=1)
+        Cs = np.tensordot(np.where(s, 0.0, d).T, self.patterns, axes=1)
+        return Ks, Cs
+
     def operators(self, U, omega):
         if U == 0:
             Kae = Cae = np.zeros((self.m, self.m))
@@ -78,6 +86,7 @@ class ModalBasis:
         """The basis as the K-search's :class:`~.ksearch.ReducedModel`."""
         d = self.problem.damping
         return ReducedModel(
-            Mg=self.M, Kg=self.K, aero=self.unit, width=self.problem.width,
+            Mg=self.M, Kg=self.K, aero=self.unit, aero_many=self.unit_many,
+            width=self.problem.width,
             alpha=0.0 if d is None else d.alpha, beta=0.0 if d is None else d.beta,
             modified=d is not None and d.form == "modified")
