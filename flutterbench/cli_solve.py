@@ -81,7 +81,8 @@ def _solve(p):
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--critical-only", action="store_true",
                    help="compute only the critical point (full-order: modal estimate, Newton "
-                        "flutter point and a two-speed bracket; no sweep)")
+                        "flutter point and a two-speed bracket; multimode: the K-search "
+                        "without its per-speed table)")
 
     def run(args):
         from .results import save_result, summary
@@ -90,7 +91,7 @@ def _solve(p):
         solver = get_solver(args.solver)
         if args.critical_only and "critical_only" not in solver.option_names():
             raise UsageError(f"--critical-only: solver {solver.name!r} has no critical-only "
-                             f"mode (use --solver full-order)")
+                             f"mode (use --solver full-order or multimode)")
         modes = _modes_option(solver.name, args.modes)
         damping = "case" if args.damping is None else (args.damping or None)
         damping_modes = None

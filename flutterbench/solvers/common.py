@@ -85,14 +85,21 @@ def modal_energy_shares(E, Q):
     return e / np.where(tot > 0, tot, 1.0)
 
 
+#: critical-only K-search results: bracketing speeds at U_cr (1 -+ this)
+CRITICAL_BRACKET = 0.02
+
+
 def ksearch_dataset(problem, solver, model, Phi, mode_numbers, labels, nat_freq, U,
-                    options, n_k=300):
-    """Run the K-search on a reduced model and package the result."""
+                    options, n_k=300, critical_only=False):
+    """Run the K-search on a reduced model and package the result.
+
+    ``critical_only``: no per-speed table; with flutter, the Dataset holds
+    the critical branch at ``U_cr (1 -+ CRITICAL_BRACKET)`` and at the
+    critical point (as ``full-order --critical-only``), without, every branch
+    at the two ends of the range.
+    """
     branches = track_branches(model, k_grid(model, U, n_k), range(model.Mg.shape[0]))
     onsets = branch_onsets(model, branches, U)
-    w, Q, _ = branch_table(model, branches, U)
-    lam = 1j * w
-    energy = modal_energy_shares(deck_energy_matrices(problem.system, Phi), Q)
     if onsets:
         j = min(onsets, key=lambda k: onsets[k][0])
         Uc, wc = onsets[j]
@@ -101,6 +108,18 @@ def ksearch_dataset(problem, solver, model, Phi, mode_numbers, labels, nat_freq,
     else:
         crit = {"status": "no-flutter",
                 "reason": f"no branch became unstable between {U[0]:g} and {U[-1]:g} m/s"}
+    if critical_only and onsets:
+        U = np.array([Uc * (1 - CRITICAL_BRACKET), Uc, Uc * (1 + CRITICAL_BRACKET)])
+        branches, mode_numbers = [branches[j]], [mode_numbers[j]]
+        labels, nat_freq = [labels[j]], np.asarray(nat_freq)[[j]]
+    elif critical_only:
+        U = np.array([U[0], U[-1]])
+    w, Q, n_fb = branch_table(model, branches, U)
+    if critical_only and onsets:
+        w[1, 0] = wc          # the onset itself: real frequency, zero damping
+    options = dict(options, table_fallbacks=int(n_fb))
+    lam = 1j * w
+    energy = modal_energy_shares(deck_energy_matrices(problem.system, Phi), Q)
     attrs = {f"problem_{k}": v for k, v in problem.describe().items()}
     est = estimates(problem)
     attrs.update({"estimate_selberg": est["selberg"], "estimate_van_der_put": est["van_der_put"],

@@ -24,7 +24,8 @@ class MultimodeSolver(Solver):
     max_modes = None
 
     def solve(self, problem, *, wind_speeds=None, modes=10, algorithm="k-search",
-              n_k=300, tol=1e-8, max_iter=50, min_correlation=0.9, progress=False):
+              n_k=300, tol=1e-8, max_iter=50, min_correlation=0.9, progress=False,
+              critical_only=False):
         """Multimode flutter analysis.
 
         Parameters
@@ -42,6 +43,10 @@ class MultimodeSolver(Solver):
             finding between them.
         tol, max_iter, min_correlation :
             As for ``full-order`` (``iteration``).
+        critical_only : bool
+            ``k-search`` only: skip the per-speed table; the Dataset holds
+            the critical branch at ``U_cr (1 -+ 0.02)`` and at the critical
+            point (all branches at the ends of the range if nothing flutters).
         """
         if algorithm not in ALGORITHMS:
             raise ValueError(f"algorithm must be one of {', '.join(ALGORITHMS)}, "
@@ -55,13 +60,16 @@ class MultimodeSolver(Solver):
         basis = ModalBasis(problem, modes)
         idx = select_modes(problem, modes)
         options = dict(modes=int(modes), algorithm=algorithm)
+        if critical_only and algorithm != "k-search":
+            raise ValueError("critical_only=True needs algorithm='k-search'")
         if algorithm == "k-search":
-            options["n_k"] = n_k
+            options.update(n_k=n_k, critical_only=bool(critical_only))
             model = basis.reduced_model()
             return ksearch_dataset(problem, self.name, model, basis.Phi,
                                    [i + 1 for i in idx],
                                    [problem.modes.labels[i] for i in idx],
-                                   problem.modes.frequencies[idx], U, options, n_k)
+                                   problem.modes.frequencies[idx], U, options, n_k,
+                                   critical_only=bool(critical_only))
         opts = IterationOptions(tol=float(tol), max_iter=int(max_iter),
                                 min_correlation=float(min_correlation))
         options.update(tol=tol, max_iter=max_iter, min_correlation=min_correlation)
