@@ -24,23 +24,16 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from flutterbench.cases import get_case  # noqa: E402
+from common import build_modes_once  # noqa: E402
 from flutterbench.harness.humen import tracked_modes  # noqa: E402
 from flutterbench import solve  # noqa: E402
 from flutterbench.cases import build_problem  # noqa: E402
-from flutterbench.structure import assemble, natural_modes  # noqa: E402
 
 
 def once():
-    t0 = time.perf_counter()
-    case = get_case("humen")
-    t1 = time.perf_counter()
-    system = assemble(case.structure)
-    t2 = time.perf_counter()
-    natural_modes(system, 20)
-    t3 = time.perf_counter()
-    return t1 - t0, t2 - t1, t3 - t2, system.n_dofs
+    return build_modes_once("humen")
 
 
 def main(argv=None):
