@@ -1,16 +1,24 @@
 #!/usr/bin/env python3
-"""Scaling study of the flutter solvers from about 2 000 to 200 000 DOFs.
+"""Scaling study of the flutter solvers on four model families, 10^3 to 10^6 DOFs.
 
-    python3 benchmarks/run.py            # full study (about 15-20 min on 2 cores)
-    python3 benchmarks/run.py --quick    # 2 000 and 20 000 DOFs only (a few minutes)
+    python3 benchmarks/run.py                     # every family (about an hour on 2 cores)
+    python3 benchmarks/run.py --quick             # two small sizes per family (minutes)
+    python3 benchmarks/run.py --family fine,humen --repeats 5 --out /tmp/bench
+    python3 benchmarks/run.py --family multispan --dense --threads   # + the extra studies
+
+Families (``benchmarks/families.py``): ``fine`` (one 3000 m span refined from
+10 m to 0.5 m elements), ``humen`` and ``dongting`` (the bridge generators
+with their elements subdivided, to about 10^5 DOFs), ``multispan``
+(continuous decks with 2 m elements, to 10^6 DOFs).
 
 Writes ``benchmarks/results/`` (``--quick``: ``benchmarks/results/quick/``):
-``results.csv`` and ``results.md`` (one row per model size), ``threads.csv``
-(1 vs 2 BLAS threads), ``dense.csv`` (the dense state-space baseline),
-``scaling.png`` (log-log time vs DOFs) and ``env.json`` (the machine); a full
-run also updates the results section of ``benchmarks/README.md``.
+``results.csv`` and ``results.md`` (one row per model), ``raw.json``,
+``env.json`` (the machine), ``scaling.png`` (log-log time vs DOFs per
+family), with ``--threads`` ``threads.csv``, with ``--dense`` the dense
+state-space baseline; a full run also updates the results section of
+``benchmarks/README.md``.
 
-Every model size runs in its own subprocess (a clean peak-memory figure, no
+Every model runs in its own subprocess (a clean peak-memory figure, no
 caches shared between sizes).  Timings are medians of ``--repeats`` runs
 (single runs where marked); ratios compare numbers measured in the same run.
 """
@@ -20,7 +28,6 @@ import argparse
 import csv
 import json
 import os
-import platform
 import resource
 import subprocess
 import sys
@@ -36,111 +43,96 @@ ROOT = HERE.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(HERE))
 
-#: about N DOFs -> approach spans per side of the continuous deck (300 m main
-#: span, 24 m approach spans, 2 m elements; see flutterbench.cases.continuous)
-SIZES = {2_000: 8, 5_000: 30, 10_000: 67, 20_000: 140, 50_000: 361, 100_000: 729,
-         200_000: 1464}
-QUICK_SIZES = (2_000, 20_000)
-DAMPING = 0.005           # modal damping ratio of the benchmark models (Rayleigh, LSQ fit)
-SWEEP_SPEEDS = 11         # speeds of the plotted sweep (0 to the default maximum)
-PLAIN_MAX = 20_000        # the paper's procedure (Arnoldi) is run up to this size
-DENSE_SIZE = 2_000        # dense state-space baseline at this size
-THREAD_SIZES = (20_000, 200_000)
+from common import environment, exponent, log, md_table, median_time  # noqa: E402
+from families import FAMILIES, QUICK, family_case  # noqa: E402
+
+DAMPING = 0.005           # modal damping ratio of every benchmark model (Rayleigh, LSQ fit)
+#: natural modes of the problem (tracked by full-order, the multimode basis): the
+#: subdivided bridges have string modes of their cables among their lowest modes
+#: (Humen's S-T is its 16th mode once the back-stays are refined), so they use 20
+MODES = {"fine": 10, "multispan": 10, "humen": 20, "dongting": 20}
+SWEEP_SPEEDS = 11         # speeds of the full-order sweep (0 to the default maximum)
+SWEEP_MAX = 20_000        # the sweep and the paper's procedure (Arnoldi) up to this size
+SINGLE_RUN = 300_000      # above this size, timings are single runs (marked)
+DENSE_SIZE = ("multispan", "2k")   # dense state-space baseline (--dense) on this model
+THREAD_SIZES = (("multispan", "20k"), ("multispan", "200k"))   # --threads
 
 
-def median_time(fn, repeats, budget=2.0, most=9):
-    """(median wall time s, last result) of at least ``repeats`` calls; short
-    calls are repeated until they have taken ``budget`` seconds (at most
-    ``most`` calls), so that a burst of load on the shared machine moves the
-    median less."""
-    times, out = [], None
-    while len(times) < repeats or (sum(times) < budget and len(times) < most):
-        t = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t)
-    return float(np.median(times)), out
-
-
-def log(msg):
-    print(f"[{time.strftime('%H:%M:%S')}] {msg}", file=sys.stderr, flush=True)
-
-
-# ----------------------------------------------------------------- one size
-def worker(size, repeats, quick):
-    """All measurements at one model size, with 1 BLAS thread (as Solver.run)."""
+# ----------------------------------------------------------------- one model
+def worker(family, label, repeats, quick, extras):
+    """All measurements on one model, with 1 BLAS thread (as Solver.run)."""
     from threadpoolctl import threadpool_limits
     with threadpool_limits(limits=1, user_api="blas"):
-        return _worker(size, repeats, quick)
+        return _worker(family, label, repeats, quick, extras)
 
 
-def _worker(size, repeats, quick):
-    from flutterbench.aero import AeroelasticModel, get_derivatives
-    from flutterbench.cases.continuous import continuous_case
+def _warm_up(family, fo, mm, m):
     from flutterbench.cases import build_problem
-    from flutterbench.solvers import get_solver
-    from flutterbench.solvers.frequency.physical import PhysicalBasis
-    from flutterbench.solvers.estimates import default_wind_speeds
-    from flutterbench.solvers.frequency.newton import newton
+    small = build_problem(family_case(family, FAMILIES[family][next(iter(FAMILIES[family]))]),
+                          n_modes=m, damping_ratio=DAMPING)
+    fo.run(small, critical_only=True)
+    mm.run(small, modes=m, critical_only=True)
+
+
+def _worker(family, label, repeats, quick, extras):
+    from flutterbench.aero import AeroelasticModel, get_derivatives
     from flutterbench.problem import FlutterProblem, make_damping
+    from flutterbench.solvers import get_solver
+    from flutterbench.solvers.estimates import default_wind_speeds
     from flutterbench.structure import assemble, natural_modes
 
     warnings.simplefilter("ignore", RuntimeWarning)
-    r = {"size": size}
+    m = MODES[family]
+    r = {"family": family, "label": label, "modes": m}
     fo, mm = get_solver("full-order"), get_solver("multimode")
-    # warm-up (imports, first-call costs) on the smallest model of the family, untimed
-    small = build_problem(continuous_case(0, damping_ratio=DAMPING))
-    fo.run(small, critical_only=True)
-    mm.run(small, modes=10, wind_speeds=[0.0, 200.0])
-    natural_modes(small.system, 20)
-    case = continuous_case(SIZES[size], damping_ratio=DAMPING)
-    r["t_assembly"], system = median_time(lambda: assemble(case.structure), repeats)
+    _warm_up(family, fo, mm, m)
+    t = time.perf_counter()
+    case = family_case(family, FAMILIES[family][label])
+    r["t_build"] = time.perf_counter() - t
+    system = assemble(case.structure)
+    big = system.n_dofs > SINGLE_RUN
+    reps = 1 if big else repeats
+    r["single_run"] = big
+    r["t_assembly"], system = median_time(lambda: assemble(case.structure), reps,
+                                          budget=0 if big else 2.0)
     r["n_dofs"], r["nnz_K"] = system.n_dofs, system.K.nnz
-    r["t_modes10"], modes10 = median_time(lambda: natural_modes(system, 10), repeats)
-    r["t_modes20"], _ = median_time(lambda: natural_modes(system, 20), repeats)
+    r["t_modes"], modes = median_time(lambda: natural_modes(system, m), reps)
     aero = AeroelasticModel(system, get_derivatives(case.derivatives), case.air_density)
-    damping = make_damping(modes10, DAMPING)
+    damping = make_damping(modes, DAMPING)
 
-    def problem_with(modes):
-        return FlutterProblem(system, modes, aero, damping, name=case.name)
+    def problem_with(md):
+        return FlutterProblem(system, md, aero, damping, name=case.name)
 
-    problem = problem_with(modes10)
+    problem = problem_with(modes)
     speeds = default_wind_speeds(problem)
     ends = [speeds[0], speeds[-1]]
-    log(f"{size}: N={r['n_dofs']} assembled, modes done")
+    log(f"{family} {label}: N={r['n_dofs']} assembled, {m} modes in {r['t_modes']:.2f} s")
 
     # full-order critical point (solve only, and with its modal analysis)
-    r["t_fo_crit"], ds = median_time(lambda: fo.run(problem, critical_only=True), repeats)
+    r["t_fo_crit"], ds = median_time(lambda: fo.run(problem, critical_only=True), reps)
     r["t_fo_crit_incl_modes"], _ = median_time(
-        lambda: fo.run(problem_with(natural_modes(system, 10)), critical_only=True), repeats)
+        lambda: fo.run(problem_with(natural_modes(system, m)), critical_only=True), reps)
     opts = json.loads(ds.attrs["solver_options"])
     r["fo_crit_lus"] = opts["factorizations"]
+    r["fo_fallbacks"] = int(ds.attrs.get("newton_fallbacks", 0))
+    r["fo_fallback_reason"] = ds.attrs.get("status_reason", "") if r["fo_fallbacks"] else ""
     r["U_fast"], r["f_fast"] = float(ds.critical_wind_speed), float(ds.critical_frequency)
     r["mode_fast"] = int(ds.critical_mode)
+    r["label_fast"] = str(ds.mode_label.values[0]) if ds.sizes["mode"] == 1 else ""
     r["fo_crit_method"] = ds.attrs.get("critical_method", "")
-    U_lo, lam_lo = float(ds.wind_speed[0]), complex(ds.eigenvalue.values[0, 0])
-    log(f"{size}: full-order critical {r['U_fast']:.6f} m/s in {r['t_fo_crit']:.3f} s")
+    log(f"{family} {label}: full-order critical {r['U_fast']:.6f} m/s in "
+        f"{r['t_fo_crit']:.3f} s, {r['fo_crit_lus']} LUs, {r['fo_fallbacks']} fallbacks")
 
-    # multimode critical point, 10 and 20 modes, with its modal analysis
-    for m in (10, 20):
-        t, dm = median_time(lambda: mm.run(problem_with(natural_modes(system, m)), modes=m,
-                                           wind_speeds=ends), repeats)
-        r[f"t_mm{m}_incl_modes"], r[f"U_mm{m}"] = t, float(dm.critical_wind_speed)
-    r["ratio_fo_mm10"] = r["t_fo_crit_incl_modes"] / r["t_mm10_incl_modes"]
-
-    # one damped eigen-solve at the lower bracket speed, near the flutter mode
-    basis = PhysicalBasis(problem)
-    pen = basis.pencil
-    x_nat = problem.modes.shapes[:, r["mode_fast"] - 1].astype(complex)
-    r["t_eig_arnoldi"], _ = median_time(
-        lambda: basis.eig_near(U_lo, lam_lo.imag, lam_lo, 3, x_nat), repeats)
-    r["t_eig_newton"], nr = median_time(
-        lambda: newton(pen, "eigen", x_nat, (0.0, lam_lo.imag), U=U_lo, tol=1e-8), repeats)
-    r["eig_newton_lus"], r["eig_newton_steps"] = nr.n_factor, nr.n_iter
-    r["t_lu"], F = median_time(lambda: pen.factor(lam_lo, U_lo, lam_lo.imag), repeats)
-    b = np.ones(pen.n, complex)
-    r["t_solve"], _ = median_time(lambda: F.solve(b), repeats)
-    r["lu_nnz"] = int(F.lu.L.nnz + F.lu.U.nnz)
-    r["lu_mb"] = r["lu_nnz"] * (16 + 4) / 2**20
+    # multimode critical point with its modal analysis (K-search; speeds [0, U_max]),
+    # and its critical-only form
+    r["t_mm_incl_modes"], dm = median_time(
+        lambda: mm.run(problem_with(natural_modes(system, m)), modes=m, wind_speeds=ends),
+        reps)
+    r["t_mm_crit_incl_modes"], dmc = median_time(
+        lambda: mm.run(problem_with(natural_modes(system, m)), modes=m, wind_speeds=ends,
+                       critical_only=True), reps)
+    r["U_mm"] = float(dm.critical_wind_speed)
+    r["ratio_fo_mm"] = r["t_fo_crit_incl_modes"] / r["t_mm_incl_modes"]
 
     # memory: numpy/Python allocations of one critical-point solve (tracemalloc)
     tracemalloc.start()
@@ -148,30 +140,58 @@ def _worker(size, repeats, quick):
     r["traced_peak_mb_fo_crit"] = tracemalloc.get_traced_memory()[1] / 2**20
     tracemalloc.stop()
 
-    # the sweep that fills the Dataset (single run), and the paper's procedure
-    t = time.perf_counter()
-    sw = fo.run(problem, wind_speeds=np.linspace(speeds[0], speeds[-1], SWEEP_SPEEDS))
-    r["t_fo_sweep"] = time.perf_counter() - t
-    r["U_sweep"] = float(sw.critical_wind_speed)
-    r["sweep_lus"] = json.loads(sw.attrs["solver_options"])["factorizations"]
-    log(f"{size}: sweep {r['U_sweep']:.6f} m/s in {r['t_fo_sweep']:.1f} s")
-    if size <= PLAIN_MAX:
+    # the sweep that fills the Dataset, and the paper's procedure (Arnoldi/Brent)
+    if r["n_dofs"] <= SWEEP_MAX:
         t = time.perf_counter()
-        pl = fo.run(problem, wind_speeds=np.linspace(speeds[0], speeds[-1], SWEEP_SPEEDS),
-                    modes=[r["mode_fast"]], eigensolver="arnoldi")
-        r["t_plain_mode"] = time.perf_counter() - t
-        r["U_plain"] = float(pl.critical_wind_speed)
-    for k in ("U_sweep", "U_plain", "U_mm10", "U_mm20"):
+        sw = fo.run(problem, wind_speeds=np.linspace(speeds[0], speeds[-1], SWEEP_SPEEDS))
+        r["t_fo_sweep"] = time.perf_counter() - t
+        r["U_sweep"] = float(sw.critical_wind_speed)
+        r["sweep_lus"] = json.loads(sw.attrs["solver_options"])["factorizations"]
+        r["sweep_fallbacks"] = int(sw.attrs.get("newton_fallbacks", 0))
+        log(f"{family} {label}: sweep {r['U_sweep']:.6f} m/s in {r['t_fo_sweep']:.1f} s")
+        if np.isfinite(r["U_fast"]):
+            t = time.perf_counter()
+            pl = fo.run(problem, wind_speeds=np.linspace(speeds[0], speeds[-1], SWEEP_SPEEDS),
+                        modes=[r["mode_fast"]], eigensolver="arnoldi")
+            r["t_plain_mode"] = time.perf_counter() - t
+            r["U_plain"] = float(pl.critical_wind_speed)
+    for k in ("U_sweep", "U_plain", "U_mm"):
         if k in r:
             r["rel_" + k[2:]] = abs(r[k] / r["U_fast"] - 1)
 
-    if size == DENSE_SIZE:
+    if family == "multispan" and r["n_dofs"] <= 250_000:
+        r.update(single_solves(problem, ds, r["mode_fast"], reps))
+    if extras.get("dense") and (family, label) == DENSE_SIZE:
+        U_lo, lam_lo = float(ds.wind_speed[0]), complex(ds.eigenvalue.values[0, 0])
         r.update(dense_study(problem, speeds, U_lo, lam_lo, repeats, quick))
         r["ratio_dense_fo"] = r["t_dense_estimate"] / r["t_fo_crit_incl_modes"]
-    if size in THREAD_SIZES and not (quick and size > max(QUICK_SIZES)):
+    if extras.get("threads") and (family, label) in THREAD_SIZES:
+        from flutterbench.solvers.frequency.physical import PhysicalBasis
+        U_lo, lam_lo = float(ds.wind_speed[0]), complex(ds.eigenvalue.values[0, 0])
+        pen = PhysicalBasis(problem).pencil
         r["threads"] = thread_study(fo, problem, pen, lam_lo, U_lo, repeats)
     r["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     return r
+
+
+def single_solves(problem, ds, mode, repeats):
+    """One damped eigen-solve (Arnoldi, Newton) and one LU at the lower bracket speed."""
+    from flutterbench.solvers.frequency.newton import newton
+    from flutterbench.solvers.frequency.physical import PhysicalBasis
+    out = {}
+    U_lo, lam_lo = float(ds.wind_speed[0]), complex(ds.eigenvalue.values[0, 0])
+    basis = PhysicalBasis(problem)
+    pen = basis.pencil
+    x_nat = problem.modes.shapes[:, mode - 1].astype(complex)
+    out["t_eig_arnoldi"], _ = median_time(
+        lambda: basis.eig_near(U_lo, lam_lo.imag, lam_lo, 3, x_nat), repeats)
+    out["t_eig_newton"], nr = median_time(
+        lambda: newton(pen, "eigen", x_nat, (0.0, lam_lo.imag), U=U_lo, tol=1e-8), repeats)
+    out["eig_newton_lus"], out["eig_newton_steps"] = nr.n_factor, nr.n_iter
+    out["t_lu"], F = median_time(lambda: pen.factor(lam_lo, U_lo, lam_lo.imag), repeats)
+    out["lu_nnz"] = int(F.lu.L.nnz + F.lu.U.nnz)
+    out["lu_mb"] = out["lu_nnz"] * (16 + 4) / 2**20
+    return out
 
 
 def dense_study(problem, speeds, U_lo, lam_lo, repeats, quick):
@@ -228,132 +248,116 @@ def thread_study(fo, problem, pen, lam, U, repeats):
 
 # ----------------------------------------------------------------- reporting
 COLUMNS = [  # key, header, format
+    ("label", "model", "{}"),
     ("n_dofs", "DOFs", "{:d}"),
     ("t_assembly", "assembly s", "{:.3f}"),
-    ("t_modes10", "modes (10) s", "{:.3f}"),
-    ("t_modes20", "modes (20) s", "{:.3f}"),
-    ("t_eig_arnoldi", "1 eig, Arnoldi s", "{:.4f}"),
-    ("t_eig_newton", "1 eig, Newton s", "{:.4f}"),
+    ("t_modes", "modes s", "{:.3f}"),
     ("t_fo_crit", "FO critical s", "{:.3f}"),
     ("t_fo_crit_incl_modes", "FO critical + modes s", "{:.3f}"),
-    ("t_mm10_incl_modes", "MM10 + modes s", "{:.3f}"),
-    ("t_mm20_incl_modes", "MM20 + modes s", "{:.3f}"),
-    ("ratio_fo_mm10", "FO / MM10", "{:.2f}"),
+    ("t_mm_incl_modes", "MM + modes s", "{:.3f}"),
+    ("t_mm_crit_incl_modes", "MM crit.-only + modes s", "{:.3f}"),
+    ("ratio_fo_mm", "FO / MM", "{:.2f}"),
+    ("fo_crit_lus", "LUs (FO crit.)", "{:d}"),
+    ("fo_fallbacks", "Newton fallbacks", "{:d}"),
     ("t_fo_sweep", "FO sweep (1 run) s", "{:.2f}"),
+    ("sweep_fallbacks", "sweep fallbacks", "{:d}"),
     ("peak_rss_mb", "peak RSS MB", "{:.0f}"),
 ]
 AGREE = [
+    ("label", "model", "{}"),
     ("n_dofs", "DOFs", "{:d}"),
+    ("label_fast", "mode", "{}"),
     ("U_fast", "U_cr critical-only m/s", "{:.8f}"),
     ("U_sweep", "U_cr sweep m/s", "{:.8f}"),
     ("rel_sweep", "rel. diff", "{:.1e}"),
     ("U_plain", "U_cr Arnoldi/Brent m/s", "{:.8f}"),
     ("rel_plain", "rel. diff", "{:.1e}"),
-    ("U_mm10", "U_cr MM10 m/s", "{:.6f}"),
-    ("rel_mm10", "rel. diff", "{:.1e}"),
-    ("U_mm20", "U_cr MM20 m/s", "{:.6f}"),
-    ("rel_mm20", "rel. diff", "{:.1e}"),
+    ("U_mm", "U_cr multimode m/s", "{:.8f}"),
+    ("rel_mm", "rel. diff", "{:.1e}"),
     ("f_fast", "f_cr Hz", "{:.6f}"),
-    ("fo_crit_lus", "LUs (crit.)", "{:d}"),
-    ("sweep_lus", "LUs (sweep)", "{:d}"),
     ("traced_peak_mb_fo_crit", "traced peak MB (crit.)", "{:.1f}"),
+]
+SINGLE = [
+    ("label", "model", "{}"), ("n_dofs", "DOFs", "{:d}"),
+    ("t_eig_arnoldi", "1 eig, Arnoldi s", "{:.4f}"), ("t_eig_newton", "1 eig, Newton s", "{:.4f}"),
+    ("eig_newton_lus", "LUs", "{:d}"), ("t_lu", "one LU s", "{:.4f}"),
     ("lu_mb", "one LU MB", "{:.1f}"),
 ]
+EXPONENT_KEYS = ("t_assembly", "t_modes", "t_fo_crit", "t_fo_crit_incl_modes",
+                 "t_mm_incl_modes", "t_mm_crit_incl_modes")
 
 
-def fmt(row, key, f):
-    v = row.get(key)
-    if v is None or (isinstance(v, float) and not np.isfinite(v)):
-        return "-"
-    return f.format(int(v) if "d}" in f else v)
+def family_text(family, rows):
+    rows = sorted(rows, key=lambda r: r["n_dofs"])
+    ex = {k: exponent(rows, k) for k in EXPONENT_KEYS}
+    m = MODES[family]
+    big = [r["label"] for r in rows if r.get("single_run")]
+    lines = [f"### Family `{family}` ({m} modes)", "",
+             "Times (s, medians of repeated runs" + (f"; single runs for {', '.join(big)}"
+                                                    if big else "") + "):", "",
+             md_table(rows, COLUMNS), "",
+             "Fitted exponents p of time ~ N^p (least squares over the family): "
+             + ", ".join(f"{k[2:]} {v:.2f}" for k, v in ex.items() if np.isfinite(v)) + ".",
+             "", "Critical speeds and agreement (relative to the full-order critical-only "
+             "result):", "", md_table(rows, AGREE)]
+    reasons = [f"{r['label']}: {r['fo_fallback_reason']}" for r in rows
+               if r.get("fo_fallback_reason")]
+    if reasons:
+        lines += ["", "Fallbacks: " + "; ".join(reasons) + "."]
+    if any("t_eig_newton" in r for r in rows):
+        lines += ["", "Single solves at the lower bracket speed (medians):", "",
+                  md_table([r for r in rows if "t_eig_newton" in r], SINGLE)]
+    return "\n".join(lines), ex
 
 
-def md_table(rows, cols):
-    lines = ["| " + " | ".join(h for _, h, _ in cols) + " |",
-             "|" + "|".join("---:" for _ in cols) + "|"]
-    for row in rows:
-        lines.append("| " + " | ".join(fmt(row, k, f) for k, _, f in cols) + " |")
-    return "\n".join(lines)
-
-
-def exponent(rows, key):
-    pts = [(r["n_dofs"], r[key]) for r in rows if r.get(key)]
-    if len(pts) < 2:
-        return float("nan")
-    x, y = np.log([p[0] for p in pts]), np.log([p[1] for p in pts])
-    return float(np.polyfit(x, y, 1)[0])
-
-
-def environment():
-    import numpy
-    import scipy
-    from threadpoolctl import threadpool_info
-    cpu = platform.processor()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    mem = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2**30
-    blas = [f"{i.get('internal_api')} {i.get('version')} ({i.get('num_threads')} threads max)"
-            for i in threadpool_info() if i.get("user_api") == "blas"]
-    return {"nproc": os.cpu_count(), "cpu": cpu, "memory_gib": round(mem, 1),
-            "python": platform.python_version(), "numpy": numpy.__version__,
-            "scipy": scipy.__version__, "blas": "; ".join(blas),
-            "platform": platform.platform(), "date": time.strftime("%Y-%m-%d %H:%M %Z"),
-            "load_average_start": os.getloadavg()}
+def dense_text(d):
+    return "\n".join([
+        "", "Dense state-space baseline (the paper's procedure, one dense 2N x 2N "
+        "eigen-solve per frequency iteration):", "",
+        f"- at N = {d['n_dofs']}: the procedure (10 modes, default 61 speeds, stop at "
+        f"flutter, Brent onset) makes {d['paper_solves']} eigen-solves (counted with the "
+        f"sparse Arnoldi solver, same algorithm; it took {d['t_paper_sparse']:.1f} s, U_cr = "
+        f"{d['U_paper']:.6f} m/s); one dense eigen-solve takes {d['t_dense_eig']:.1f} s, so "
+        f"the dense baseline costs about {d['t_dense_estimate']:.0f} s "
+        f"({d['t_dense_estimate'] / 3600:.1f} h) = **{d['ratio_dense_fo']:.0f} x** the "
+        f"full-order critical point with its modal analysis "
+        f"({d['t_fo_crit_incl_modes']:.3f} s);",
+        f"- end-to-end check on case 1 (N = {d['check_n_dofs']}): dense procedure "
+        f"{d['check_dense_solves']} solves in {d['check_dense_measured']:.1f} s (estimate "
+        f"from the sparse count {d['check_sparse_solves']} x one dense solve: "
+        f"{d['check_dense_estimate']:.1f} s); U_cr dense {d['check_U_dense']:.8f}, sparse "
+        f"{d['check_U_sparse']:.8f} m/s."])
 
 
 def report(rows, env, out, elapsed):
-    rows = sorted(rows, key=lambda r: r["n_dofs"])
     keys = sorted({k for r in rows for k in r if k != "threads"})
     with open(out / "results.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=keys)
         w.writeheader()
         for r in rows:
             w.writerow({k: r.get(k, "") for k in keys})
+    la = env["load_average_start"]
+    lines = [f"Machine: {env['nproc']} CPUs ({env['cpu']}), {env['memory_gib']} GiB; "
+             f"Python {env['python']}, numpy {env['numpy']}, scipy {env['scipy']}, "
+             f"BLAS {env['blas']}; 1 BLAS thread; {env['date']}; load average at start "
+             f"{', '.join(f'{x:.2f}' for x in la)}, at end "
+             f"{', '.join(f'{x:.2f}' for x in env.get('load_average_end', la))}; "
+             f"study took {elapsed / 60:.1f} min.", ""]
+    exps = {}
+    for family in FAMILIES:
+        fr = [r for r in rows if r["family"] == family]
+        if fr:
+            text, exps[family] = family_text(family, fr)
+            lines += [text, ""]
+    dense = [r for r in rows if "t_dense_eig" in r]
+    if dense:
+        lines.append(dense_text(dense[0]))
     threads = [dict(n_dofs=r["n_dofs"], **t) for r in rows for t in r.get("threads", [])]
     if threads:
         with open(out / "threads.csv", "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=list(threads[0]))
             w.writeheader()
             w.writerows(threads)
-    dense = [r for r in rows if "t_dense_eig" in r]
-    ex = {k: exponent(rows, k) for k in ("t_assembly", "t_modes10", "t_modes20", "t_fo_crit",
-                                          "t_fo_crit_incl_modes", "t_mm10_incl_modes",
-                                          "t_mm20_incl_modes", "t_eig_newton", "t_eig_arnoldi",
-                                          "t_fo_sweep")}
-    lines = [f"Machine: {env['nproc']} CPUs ({env['cpu']}), {env['memory_gib']} GiB; "
-             f"Python {env['python']}, numpy {env['numpy']}, scipy {env['scipy']}, "
-             f"BLAS {env['blas']}; 1 BLAS thread; {env['date']}; load average at start "
-             f"{', '.join(f'{x:.2f}' for x in env['load_average_start'])}; "
-             f"study took {elapsed / 60:.1f} min.", "",
-             "Times (s, medians of repeated runs unless marked):", "", md_table(rows, COLUMNS),
-             "", "Fitted exponents p of time ~ N^p (least squares over all sizes): "
-             + ", ".join(f"{k[2:]} {v:.2f}" for k, v in ex.items() if np.isfinite(v)) + ".",
-             "", "Critical speeds and agreement (relative to the critical-only result):", "",
-             md_table(rows, AGREE)]
-    if dense:
-        d = dense[0]
-        lines += ["", "Dense state-space baseline (the paper's procedure, one dense 2N x 2N "
-                  "eigen-solve per frequency iteration):", "",
-                  f"- at N = {d['n_dofs']}: the procedure (10 modes, default "
-                  f"{61} speeds, stop at flutter, Brent onset) makes {d['paper_solves']} "
-                  f"eigen-solves (counted with the sparse Arnoldi solver, same algorithm; "
-                  f"it took {d['t_paper_sparse']:.1f} s, U_cr = {d['U_paper']:.6f} m/s); one "
-                  f"dense eigen-solve takes {d['t_dense_eig']:.1f} s, so the dense baseline "
-                  f"costs about {d['t_dense_estimate']:.0f} s "
-                  f"({d['t_dense_estimate'] / 3600:.1f} h) = "
-                  f"**{d['ratio_dense_fo']:.0f} x** the full-order critical point with its "
-                  f"modal analysis ({d['t_fo_crit_incl_modes']:.3f} s);",
-                  f"- end-to-end check on case 1 (N = {d['check_n_dofs']}): dense procedure "
-                  f"{d['check_dense_solves']} solves in {d['check_dense_measured']:.1f} s "
-                  f"(estimate from the sparse count {d['check_sparse_solves']} x one dense "
-                  f"solve: {d['check_dense_estimate']:.1f} s); U_cr dense "
-                  f"{d['check_U_dense']:.8f}, sparse {d['check_U_sparse']:.8f} m/s."]
-    if threads:
         tcols = [("n_dofs", "DOFs", "{:d}"), ("threads", "BLAS threads", "{:d}"),
                  ("t_lu", "pencil LU s", "{:.4f}"), ("t_solve", "LU solve s", "{:.4f}"),
                  ("t_modes10", "modes (10) s", "{:.3f}"), ("t_fo_crit", "FO critical s",
@@ -362,42 +366,35 @@ def report(rows, env, out, elapsed):
     text = "\n".join(lines) + "\n"
     (out / "results.md").write_text(text)
     (out / "env.json").write_text(json.dumps(env, indent=2, default=str))
-    plot(rows, out / "scaling.png", ex)
+    plot(rows, out / "scaling.png", exps)
     return text
 
 
-def plot(rows, path, ex):
+def plot(rows, path, exps):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    N = np.array([r["n_dofs"] for r in rows], float)
-    fig, ax = plt.subplots(figsize=(7.5, 5.5))
-    series = [("t_assembly", "assembly", "o-"), ("t_modes10", "natural modes (10)", "s-"),
-              ("t_eig_arnoldi", "one damped eigen-solve (Arnoldi)", "v-"),
-              ("t_eig_newton", "one damped eigen-solve (Newton)", "^-"),
-              ("t_fo_crit", "full-order critical point", "D-"),
-              ("t_fo_crit_incl_modes", "full-order critical + modes", "D--"),
-              ("t_mm10_incl_modes", "multimode 10 + modes", "x-"),
-              ("t_mm20_incl_modes", "multimode 20 + modes", "+-"),
-              ("t_fo_sweep", f"full-order sweep ({SWEEP_SPEEDS} speeds, 1 run)", ".:")]
-    for key, label, style in series:
-        y = np.array([r.get(key, np.nan) for r in rows], float)
-        if np.isfinite(y).any():
-            p = ex.get(key, float("nan"))
-            ax.loglog(N, y, style, label=label + (f" (N^{p:.2f})" if np.isfinite(p) else ""))
-    d = [r for r in rows if "t_dense_estimate" in r]
-    if d:
-        ax.loglog([d[0]["n_dofs"]], [d[0]["t_dense_estimate"]], "k*", ms=12,
-                  label="dense baseline, paper's procedure (estimate)")
-        ax.loglog([d[0]["n_dofs"]], [d[0]["t_dense_eig"]], "k+", ms=12,
-                  label="one dense 2N x 2N eigen-solve")
-    ax.set_xlabel("DOFs N")
-    ax.set_ylabel("wall time, s (1 BLAS thread)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, loc="upper right", framealpha=0.85)
-    ax.set_title("flutterbench: cost vs model size (continuous decks, 2 m elements)")
+    fams = [f for f in FAMILIES if any(r["family"] == f for r in rows)]
+    fig, axes = plt.subplots(1, len(fams), figsize=(4.2 * len(fams), 4.2), squeeze=False)
+    series = [("t_modes", "natural modes", "s-"), ("t_fo_crit", "FO critical", "D-"),
+              ("t_fo_crit_incl_modes", "FO critical + modes", "D--"),
+              ("t_mm_incl_modes", "multimode + modes", "x-"),
+              ("t_fo_sweep", f"FO sweep ({SWEEP_SPEEDS} speeds)", ".:")]
+    for ax, fam in zip(axes[0], fams):
+        fr = sorted([r for r in rows if r["family"] == fam], key=lambda r: r["n_dofs"])
+        N = np.array([r["n_dofs"] for r in fr], float)
+        for key, label, style in series:
+            y = np.array([r.get(key, np.nan) for r in fr], float)
+            if np.isfinite(y).any():
+                p = exps.get(fam, {}).get(key, float("nan"))
+                ax.loglog(N, y, style, label=label + (f" (N^{p:.2f})" if np.isfinite(p) else ""))
+        ax.set_title(f"{fam} ({MODES[fam]} modes)")
+        ax.set_xlabel("DOFs N")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[0][0].set_ylabel("wall time, s (1 BLAS thread)")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
@@ -411,42 +408,58 @@ def update_readme(text):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--quick", action="store_true",
-                    help=f"sizes {', '.join(map(str, QUICK_SIZES))} only; one dense solve")
-    ap.add_argument("--sizes", help="comma-separated subset of " + ",".join(map(str, SIZES)))
+    ap.add_argument("--family", help="comma-separated families (default all): "
+                    + ", ".join(FAMILIES))
+    ap.add_argument("--quick", action="store_true", help="two small models per family")
+    ap.add_argument("--sizes", help="comma-separated model labels within the families "
+                    "(e.g. h10,h1,x4,20k)")
     ap.add_argument("--repeats", type=int, default=3, help="runs per timing (median)")
+    ap.add_argument("--dense", action="store_true", help="dense state-space baseline study")
+    ap.add_argument("--threads", action="store_true", help="1 vs 2 BLAS threads study")
     ap.add_argument("--out", help="output directory (default benchmarks/results[/quick])")
-    ap.add_argument("--worker", type=int, help=argparse.SUPPRESS)
+    ap.add_argument("--worker", nargs=2, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    extras = {"dense": args.dense, "threads": args.threads}
     if args.worker:
-        print(json.dumps(worker(args.worker, args.repeats, args.quick)))
+        print(json.dumps(worker(args.worker[0], args.worker[1], args.repeats, args.quick,
+                                extras), default=float))
         return 0
-    sizes = (QUICK_SIZES if args.quick else tuple(SIZES)) if not args.sizes else \
-        tuple(int(s) for s in args.sizes.split(","))
-    for s in sizes:
-        if s not in SIZES:
-            ap.error(f"unknown size {s}; valid: {', '.join(map(str, SIZES))}")
+    families = args.family.split(",") if args.family else list(FAMILIES)
+    for f in families:
+        if f not in FAMILIES:
+            ap.error(f"unknown family {f!r}; valid: {', '.join(FAMILIES)}")
+    todo = []
+    for f in families:
+        labels = QUICK[f] if args.quick else tuple(FAMILIES[f])
+        if args.sizes:
+            labels = [s for s in args.sizes.split(",") if s in FAMILIES[f]]
+        todo += [(f, lab) for lab in labels]
+    if args.sizes:
+        known = {lab for f in families for lab in FAMILIES[f]}
+        for s in args.sizes.split(","):
+            if s not in known:
+                ap.error(f"unknown model {s!r}; valid: {', '.join(sorted(known))}")
     out = Path(args.out) if args.out else HERE / "results" / ("quick" if args.quick else "")
     out.mkdir(parents=True, exist_ok=True)
     env = environment()
     t0 = time.perf_counter()
     rows = []
-    for s in sizes:
-        log(f"size {s} ...")
-        cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", str(s),
-               "--repeats", str(args.repeats)] + (["--quick"] if args.quick else [])
+    for f, lab in todo:
+        log(f"{f} {lab} ...")
+        cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", f, lab,
+               "--repeats", str(args.repeats)] + (["--quick"] if args.quick else []) \
+            + (["--dense"] if args.dense else []) + (["--threads"] if args.threads else [])
         envv = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get(
             "PYTHONPATH", ""))
         res = subprocess.run(cmd, capture_output=True, text=True, env=envv, check=False)
-        if res.returncode != 0:
-            sys.stderr.write(res.stderr)
-            raise SystemExit(f"size {s} failed")
         sys.stderr.write(res.stderr)
+        if res.returncode != 0:
+            raise SystemExit(f"{f} {lab} failed")
         rows.append(json.loads(res.stdout.strip().splitlines()[-1]))
         (out / "raw.json").write_text(json.dumps(rows, indent=1, default=float))
     env["load_average_end"] = os.getloadavg()
     text = report(rows, env, out, time.perf_counter() - t0)
-    if not args.quick and not args.sizes and not args.out:
+    if not args.quick and not args.sizes and not args.out and not args.family:
         update_readme(text)
     print(text)
     return 0
