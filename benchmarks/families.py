@@ -5,10 +5,12 @@
   10^2) so that its natural frequencies are those of case 1 (300 m), meshed
   with elements of 10 m down to 0.5 m.  K's condition number grows like
   (L/h)^4: the hard case for the full-order Newton path.
-- ``humen``, ``dongting``: the two bridge generators with every element
-  (deck, cables, hangers, stays, towers) split into ``n`` equal elements
-  (:func:`subdivide`): cables and hangers become strings with their own
-  local modes, close to the deck's.
+- ``humen``, ``dongting``: the two bridge generators with their elements
+  split into ``n`` equal elements (:func:`subdivide`).  Humen: every element
+  (deck, main cables, hangers, back-stays, towers), so cables and back-stays
+  become strings whose local modes sit among the deck's (its S-T mode is the
+  16th); Dongting: deck, towers and bearings, the stays kept whole
+  (:data:`SKIP`).
 - ``multispan``: case 1's section on a continuous deck (a 300 m main span
   and ``n`` approach spans of 24 m per side, 2 m elements;
   :func:`flutterbench.cases.continuous.continuous_case`), up to 10^6 DOFs.
@@ -26,8 +28,12 @@ FAMILIES = {
     "fine": {"h10": 10.0, "h5": 5.0, "h3": 3.0, "h2": 2.0, "h1": 1.0, "h0.5": 0.5},
     "humen": {"x1": 1, "x4": 4, "x16": 16, "x64": 64},
     "dongting": {"x1": 1, "x4": 4, "x16": 16, "x64": 64},
-    "multispan": {"2k": 8, "20k": 140, "200k": 1464, "1M": 9250},
+    "multispan": {"2k": 8, "20k": 140, "200k": 1464, "1M": 7380},
 }
+#: element groups kept whole: Dongting's 224 stays, split, would each add their
+#: string modes below the deck's torsion (hundreds of local modes that no
+#: 20-mode basis holds); Humen's cables, hangers and back-stays are split
+SKIP = {"humen": (), "dongting": ("cable",)}
 #: a small "quick" selection of each family
 QUICK = {"fine": ("h10", "h1"), "humen": ("x1", "x4"), "dongting": ("x1", "x4"),
          "multispan": ("2k", "20k")}
@@ -97,7 +103,7 @@ def family_case(family: str, param):
         return fine_case(param)
     if family in ("humen", "dongting"):
         case = get_case(family)
-        return case.with_structure(subdivide(case.structure, param))
+        return case.with_structure(subdivide(case.structure, param, skip=SKIP[family]))
     if family == "multispan":
         return continuous_case(param)
     raise ValueError(f"unknown family {family!r}; valid: {', '.join(FAMILIES)}")
