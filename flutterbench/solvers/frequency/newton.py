@@ -38,7 +38,9 @@ is the step that the residual's own round-off
 (:meth:`.pencil.Pencil.residual_noise`) would cause, measured at every new
 Jacobian with one more back-substitution: the tolerance follows the model's
 round-off floor rather than an absolute number.  ``reason`` says ``'step'``
-(below ``tol``) or ``'floor'`` (below the floor bound, above ``tol``).
+(below ``tol``) or ``'floor'`` (below the floor bound, above ``tol``).  The
+first residual is always precise; where the double-precision floor is far
+below ``tol`` (:data:`DOUBLE_MARGIN`) the rest use double precision.
 """
 from __future__ import annotations
 
@@ -52,6 +54,9 @@ REFACTOR_RATE = 0.2
 CHORD_START = 0.02
 #: a step below this multiple of the measured round-off floor counts as converged
 FLOOR_FACTOR = 10.0
+#: double-precision residuals are used once their floor (x FLOOR_FACTOR) is below
+#: this fraction of the tolerance
+DOUBLE_MARGIN = 0.1
 #: largest relative change of lambda (or of U, w) allowed in one step
 MAX_STEP = 0.25
 
@@ -154,6 +159,7 @@ def newton(pencil, kind, x0, p0, *, U=None, tol=1e-10, max_iter=30, c=None,
     fresh = False          # F was made at the current iterate
     prev_eta = eta = np.inf
     floor = 0.0
+    precise = True         # residual products in extended precision (see pencil)
     n_factor = 0
 
     def result(ok, it, reason):
@@ -175,19 +181,25 @@ def newton(pencil, kind, x0, p0, *, U=None, tol=1e-10, max_iter=30, c=None,
             F = pencil.factor(lam, Ut, om)
             n_factor += 1
             fresh = new_epoch = True
-        prods = pencil.products(x)
+        prods = pencil.products(x, precise=precise)
         r, J1, J2 = _columns(pencil, prods, kind, lam, Ut, om, residual_only=not new_epoch)
         if new_epoch:
-            noise = pencil.residual_noise(prods, lam)
-            u = F.solve(np.column_stack([J1, J2, r, noise]))
-            u1, u2, w, z = u.T
+            cols = [J1, J2, r, pencil.residual_noise(prods, lam, precise)]
+            if precise:
+                cols.append(pencil.residual_noise(prods, lam, False))
+            u = F.solve(np.column_stack(cols))
+            u1, u2, w = u[:, 0], u[:, 1], u[:, 2]
             a1, a2 = np.vdot(c, u1), np.vdot(c, u2)
             A = np.array([[a1.real, a2.real], [a1.imag, a2.imag]])
             try:
-                gz = np.vdot(c, z)
-                floor = relative(np.linalg.solve(A, np.array([gz.real, gz.imag])), lam, Ut, om)
+                floors = [relative(np.linalg.solve(A, [g.real, g.imag]), lam, Ut, om)
+                          for g in np.conj(c) @ u[:, 3:]]
             except np.linalg.LinAlgError:
                 return result(False, it, "singular")
+            floor = floors[0]
+            if precise and FLOOR_FACTOR * floors[1] < DOUBLE_MARGIN * tol:
+                precise = False      # double precision resolves tol: cheaper products
+                floor = floors[1]
             new_epoch = False
         else:
             w = F.solve(r)

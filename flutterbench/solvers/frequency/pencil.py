@@ -28,7 +28,9 @@ therefore forms ``K x`` (the only product with that cancellation) in
 extended precision (``numpy.longdouble``, 64-bit mantissa on x86-64), and
 :meth:`Pencil.residual_noise` bounds what is left (``eps |K| |x|`` and the
 double-precision terms), from which :func:`.newton.newton` measures the
-round-off floor of its steps on the model instead of assuming one.
+round-off floor of its steps on the model instead of assuming one (and goes
+back to double-precision products where their floor is far below the
+tolerance: a coarse mesh).
 
 Nothing here forms a dense N x N array: memory is O(nnz) for the pencil
 and O(nnz(L + U)) for a factorisation.
@@ -279,25 +281,30 @@ class Pencil:
         self.n_factorizations += 1
         return Factor(lu, self.perm, complex(lam), float(U), float(omega))
 
-    def products(self, x):
+    def products(self, x, precise=True):
         """Structural products ``(x, M x, K x, C x)`` reused by :meth:`apply`.
 
         ``K x`` (and ``C x = alpha M x + beta K x``) are accumulated in
-        extended precision (:func:`precise_matvec`), ``M x`` in double.
+        extended precision (:func:`precise_matvec`) unless ``precise`` is
+        False, ``M x`` in double.
         """
         x = np.asarray(x, complex)
         Mx = self.M @ x
-        if self._K_precise is None:
-            self._K_precise = self.K.data.astype(PRECISE)
-        Kx = precise_matvec(self.K, x, self._K_precise)
+        if precise:
+            if self._K_precise is None:
+                self._K_precise = self.K.data.astype(PRECISE)
+            Kx = precise_matvec(self.K, x, self._K_precise)
+        else:
+            Kx = self.K @ x
         Cx = self.alpha * Mx + self.beta * Kx if self.C is not None else np.zeros(self.n)
         return x, Mx, Kx, Cx
 
-    def residual_noise(self, prods, lam):
+    def residual_noise(self, prods, lam, precise=True):
         """Bound of the round-off in the residual ``T x`` of :meth:`apply`.
 
-        ``eps_K |K| |x| (1 + |lambda c_C beta|) + eps (|lambda|^2 |M| |x| + |T x|)``
-        with ``eps_K`` the unit round-off of the precise products, with fixed
+        ``eps_K |K| |x| (1 + |lambda c_C beta|) + eps (|lambda|^2 |M| |x| + |K x|)``
+        with ``eps_K`` the unit round-off of the products ``K x`` (extended
+        precision, or double when ``precise`` is False), with fixed
         pseudo-random signs (a typical error vector, not a worst case).
 
         Returns
@@ -307,7 +314,8 @@ class Pencil:
         x, Mx, Kx, _ = prods
         ax = np.abs(x)
         lam = complex(lam)
-        big = (EPS_PRECISE * (1.0 + abs(lam * self.cC * self.beta))) * (self._absK @ ax)
+        eps_k = EPS_PRECISE if precise else EPS_DOUBLE
+        big = (eps_k * (1.0 + abs(lam * self.cC * self.beta))) * (self._absK @ ax)
         small = EPS_DOUBLE * (abs(lam) ** 2 * (self._absM @ ax) + np.abs(Kx).astype(float))
         return self._signs * (big + small)
 
