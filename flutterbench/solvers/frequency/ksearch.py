@@ -203,10 +203,18 @@ def branch_onset(model: ReducedModel, br: Branch, xtol=1e-12, tol=1e-9):
 
 
 def branch_onset_state(model: ReducedModel, br: Branch, xtol=1e-12, tol=1e-9):
-    """As :func:`branch_onset`, with the branch's vector: (K, w, q) or None."""
+    """As :func:`branch_onset`, with the branch's vector: (K, w, q) or None.
+
+    The crossing between the two grid points that bracket it is solved by
+    Newton's method on ``P(w; K) q = 0`` with w real (:func:`_onset_newton`,
+    started from the linear interpolation of Im w); Brent's method on
+    ``Im w(K)`` (a dense eigen-solve per evaluation) where that fails."""
     im = br.w.imag
     for i in range(len(im) - 1):
         if im[i] > 0 and im[i + 1] < -tol * abs(br.w[i + 1]):
+            hit = _onset_newton(model, br, i)
+            if hit is not None:
+                return hit
             ref_v, ref_w = br.Q[i], br.w[i]
 
             def f(K):
@@ -216,6 +224,62 @@ def branch_onset_state(model: ReducedModel, br: Branch, xtol=1e-12, tol=1e-9):
             wc, qc = _solve_near(model, Kc, ref_v, ref_w)
             return Kc, wc, qc
     return None
+
+
+def _onset_newton(model: ReducedModel, br: Branch, i, tol=1e-14, max_iter=12):
+    """Onset (K, w real, q) of a branch between its grid points i and i + 1 by
+    Newton's method on ``P(w; K) q = 0``, ``c^H q = 1`` (unknowns K and real
+    w), or None if it fails or leaves the bracket."""
+    wa, wb = br.w[i], br.w[i + 1]
+    t = wa.imag / (wa.imag - wb.imag)
+    Ka, Kb = br.K[i], br.K[i + 1]
+    K = Ka + t * (Kb - Ka)
+    w = (wa + t * (wb - wa)).real
+    qa, qb = br.Q[i], br.Q[i + 1]
+    ph = np.vdot(qb, qa)
+    qb = qb * (ph / abs(ph)) if abs(ph) > 0 else qb
+    q0 = (1 - t) * qa + t * qb
+    c = q0 / np.vdot(q0, q0).real
+    q = q0 / np.vdot(c, q0)
+    Mg, Kg = model.Mg, model.Kg
+    C1 = 1j * (model.alpha * Mg + model.beta * Kg)
+    cubic = model.modified and model.beta != 0.0
+    h = AERO_STEP
+    for _ in range(max_iter):
+        if not K > 0:
+            return None
+        Ks, Cs = model.aero_at(np.array([K, K * (1 + h), K * (1 - h)]))
+        dKs, dCs = (Ks[1] - Ks[2]) / (2 * h * K), (Cs[1] - Cs[2]) / (2 * h * K)
+        C2 = -(Mg + Ks[0] + 1j * Cs[0])
+        P = Kg + w * C1 + w**2 * C2
+        dPw = C1 + 2 * w * C2
+        dPK = -w**2 * (dKs + 1j * dCs)
+        if cubic:
+            C3 = -1j * model.beta * Ks[0]
+            P, dPw = P + w**3 * C3, dPw + 3 * w**2 * C3
+            dPK = dPK - 1j * model.beta * w**3 * dKs
+        try:
+            u = np.linalg.solve(P, np.column_stack([dPK @ q, dPw @ q, P @ q]))
+        except np.linalg.LinAlgError:
+            return None
+        a1, a2, g = np.conj(c) @ u
+        A = np.array([[a1.real, a2.real], [a1.imag, a2.imag]])
+        try:
+            dK, dw = np.linalg.solve(A, [-g.real, -g.imag])
+        except np.linalg.LinAlgError:
+            return None
+        q = q - u[:, 2] - u[:, 0] * dK - u[:, 1] * dw
+        q = q / np.vdot(c, q)
+        K, w = K + dK, w + dw
+        if max(abs(dK) / K, abs(dw) / abs(w)) <= tol:
+            break
+    else:
+        return None
+    lo, hi = min(Ka, Kb), max(Ka, Kb)
+    qn = q / np.linalg.norm(q)
+    if not (lo * (1 - 1e-9) <= K <= hi * (1 + 1e-9)) or correlation(q0, qn) < 0.9:
+        return None
+    return float(K), complex(w, 0.0), qn
 
 
 def branch_at_speed(model: ReducedModel, br: Branch, U):
@@ -238,6 +302,8 @@ AERO_STEP = 1e-5
 #: Newton iterations of the table polish, and its convergence (relative step)
 TABLE_ITER = 12
 TABLE_TOL = 1e-14
+#: a table step below this that shrank 100-fold is the last one needed
+TABLE_ACCEPT = 1e-9
 
 
 def _bracketing_interval(Us, u):
@@ -271,6 +337,12 @@ def _polish(model, U, w, q, tol=TABLE_TOL, max_iter=TABLE_ITER):
     """Newton's method on ``P(w; B Re(w) / U) q = 0``, ``c^H q = 1`` for many
     (speed, start) pairs at once.
 
+    The slopes of the aerodynamics in K (central differences) are taken at
+    the start and kept (they only enter the Jacobian); the residual is exact.
+    A pair has converged when its step is below ``tol``, or below
+    :data:`TABLE_ACCEPT` after a step that shrank at least 100-fold (Newton's
+    quadratic convergence: the next step would be below ``tol``).
+
     Parameters
     ----------
     U : ndarray, shape (n,), m/s (positive)
@@ -293,64 +365,80 @@ def _polish(model, U, w, q, tol=TABLE_TOL, max_iter=TABLE_ITER):
     w = np.asarray(w, complex).copy()
     q = q / np.einsum("ij,ij->i", c.conj(), q)[:, None]
     eta = np.full(n, np.inf)
+    prev = np.full(n, np.inf)
     active = np.ones(n, bool)
+    ok = np.zeros(n, bool)
+    h = AERO_STEP
+    K0 = B * w.real / U
+    if np.any(~(K0 > 0)):
+        active &= K0 > 0
+    a = np.flatnonzero(active)
+    Kp, Kc = model.aero_at(np.concatenate([K0[a] * (1 + h), K0[a] * (1 - h)]))
+    dKs = np.zeros((n, m, m))
+    dCs = np.zeros((n, m, m))
+    dKs[a] = (Kp[:a.size] - Kp[a.size:]) / (2 * h * K0[a])[:, None, None]
+    dCs[a] = (Kc[:a.size] - Kc[a.size:]) / (2 * h * K0[a])[:, None, None]
+    del Kp, Kc
+
+    def mv(A, x):
+        return np.einsum("kij,kj->ki", A, x)
+
     for _ in range(max_iter):
         a = np.flatnonzero(active)
         if a.size == 0:
             break
         wa, qa, ua = w[a], q[a], U[a]
         K = B * wa.real / ua
-        if np.any(~(K > 0)):
-            bad = a[~(K > 0)]
-            eta[bad], active[bad] = np.inf, False
-            keep = K > 0
-            a, wa, qa, ua, K = a[keep], wa[keep], qa[keep], ua[keep], K[keep]
+        bad = ~(K > 0)
+        if bad.any():
+            active[a[bad]] = False
+            a, wa, qa, ua, K = a[~bad], wa[~bad], qa[~bad], ua[~bad], K[~bad]
             if a.size == 0:
                 break
-        h = AERO_STEP
-        Ks, Cs = model.aero_at(np.concatenate([K, K * (1 + h), K * (1 - h)]))
-        k = a.size
-        Ks0, Cs0 = Ks[:k], Cs[:k]
-        dKs = (Ks[k:2 * k] - Ks[2 * k:]) / (2 * h * K)[:, None, None]
-        dCs = (Cs[k:2 * k] - Cs[2 * k:]) / (2 * h * K)[:, None, None]
-        W = wa[:, None, None]
-        C2 = -(Mg + Ks0 + 1j * Cs0)
-        P = Kg + W * C1 + W**2 * C2
-        dPw = C1 + 2 * W * C2
-        dPK = -W**2 * (dKs + 1j * dCs)
+        Ks, Cs = model.aero_at(K)
+        W = wa[:, None]
+        C2q = -(qa @ Mg.T + mv(Ks, qa) + 1j * mv(Cs, qa))
+        C1q = qa @ C1.T
+        r = qa @ Kg.T + W * C1q + W**2 * C2q
+        dPwq = C1q + 2 * W * C2q
+        dKq = mv(dKs[a], qa)
+        dPKq = -W**2 * (dKq + 1j * mv(dCs[a], qa))
+        P = (Kg + wa[:, None, None] * C1) - (wa**2)[:, None, None] * (Mg + Ks + 1j * Cs)
         if cubic:
-            C3 = -1j * model.beta * Ks0
-            P = P + W**3 * C3
-            dPw = dPw + 3 * W**2 * C3
-            dPK = dPK - 1j * model.beta * W**3 * dKs
-        r = np.einsum("kij,kj->ki", P, qa)
-        J1 = np.einsum("kij,kj->ki", dPw + dPK * (B / ua)[:, None, None], qa)
-        J2 = 1j * np.einsum("kij,kj->ki", dPw, qa)
+            Ksq = mv(Ks, qa)
+            C3q = -1j * model.beta * Ksq
+            r = r + W**3 * C3q
+            dPwq = dPwq + 3 * W**2 * C3q
+            dPKq = dPKq - 1j * model.beta * W**3 * dKq
+            P = P - 1j * model.beta * (wa**3)[:, None, None] * Ks
+        J1 = dPwq + dPKq * (B / ua)[:, None]
+        J2 = 1j * dPwq
+        del Ks, Cs
         try:
             sol = np.linalg.solve(P, np.stack([J1, J2, r], axis=2))
         except np.linalg.LinAlgError:
             sol = np.stack([np.linalg.lstsq(Pk, np.column_stack([j1, j2, rk]), rcond=None)[0]
                             for Pk, j1, j2, rk in zip(P, J1, J2, r)])
+        del P
         ca = c[a].conj()
         a1 = np.einsum("ki,ki->k", ca, sol[:, :, 0])
         a2 = np.einsum("ki,ki->k", ca, sol[:, :, 1])
         g = -np.einsum("ki,ki->k", ca, sol[:, :, 2])
-        A = np.stack([np.stack([a1.real, a2.real], 1), np.stack([a1.imag, a2.imag], 1)], 1)
-        det = A[:, 0, 0] * A[:, 1, 1] - A[:, 0, 1] * A[:, 1, 0]
+        det = a1.real * a2.imag - a2.real * a1.imag
         safe = np.where(det != 0, det, 1.0)
-        d0 = (g.real * A[:, 1, 1] - A[:, 0, 1] * g.imag) / safe
-        d1 = (A[:, 0, 0] * g.imag - A[:, 1, 0] * g.real) / safe
+        d0 = (g.real * a2.imag - a2.real * g.imag) / safe
+        d1 = (a1.real * g.imag - a1.imag * g.real) / safe
         dq = -sol[:, :, 2] - sol[:, :, 0] * d0[:, None] - sol[:, :, 1] * d1[:, None]
         step = np.hypot(d0, d1) / np.maximum(np.abs(wa), 1e-300)
         t = np.minimum(1.0, 0.1 / np.maximum(step, 1e-300))   # at most 10 % per step
         w[a] = wa + t * (d0 + 1j * d1)
         qn = qa + t[:, None] * dq
         q[a] = qn / np.einsum("ki,ki->k", ca, qn)[:, None]
-        eta[a] = np.where(det != 0, step, np.inf)
-        active[a] = (eta[a] > tol) & np.isfinite(eta[a])
-    # converged, or stalled at round-off (a relative step of 1e-11 is far below
-    # any use of the table; the caller checks the branch is still the same)
-    ok = eta <= 1e-11
+        step = np.where(det != 0, step, np.inf)
+        done = (step <= tol) | ((step <= TABLE_ACCEPT) & (step <= 0.01 * prev[a]))
+        ok[a] = done
+        prev[a], eta[a] = step, step
+        active[a] = ~done & np.isfinite(step)
     q = q / np.linalg.norm(q, axis=1)[:, None]
     return w, q, ok
 
