@@ -32,6 +32,12 @@ class FullOrderSolver(Solver):
     handful of LUs whatever the model size; ``benchmarks/`` measures it at
     about the cost of a multimode analysis including its modal analysis.
 
+    Fallbacks.  Where the Newton path fails and a slower method takes over
+    (Arnoldi iteration, Brent's method, the sweep for the critical point),
+    the result's attribute ``newton_fallbacks`` (and ``solver_options``)
+    counts it, ``status_reason`` names the reasons, and a RuntimeWarning is
+    raised: such a fallback can cost a hundred times the Newton path.
+
     Threads.  Solvers run with one BLAS thread (:attr:`Solver.blas_threads`):
     SuperLU's factorisations do not use BLAS threads, and on the 2-core
     machine measured in ``benchmarks/README.md`` two OpenBLAS threads only

@@ -15,7 +15,12 @@ only adds infinite eigenvalues, which shift-invert never returns.  Its fast
 path (:meth:`PhysicalBasis.track`, :meth:`PhysicalBasis.flutter_point`)
 solves the converged frequency iteration and the flutter point directly by
 Newton's method on ``T(lambda; U, w) x = 0`` (:mod:`.newton`), one or two
-LUs per solve.  The modal counterpart is :class:`.modal.ModalBasis`.
+LUs per solve, on fine meshes too.  Where the Newton path fails and a slower
+method takes over (Arnoldi frequency iteration, Brent's method, the
+full-order sweep of the critical point), the basis counts it
+(:attr:`PhysicalBasis.n_newton_fallbacks`, reasons in
+:attr:`PhysicalBasis.fallbacks`, :meth:`PhysicalBasis.fallback_summary`) and
+the result reports it.  The modal counterpart is :class:`.modal.ModalBasis`.
 """
 from __future__ import annotations
 
