@@ -98,7 +98,12 @@ class ReducedModel:
                 np.array([b for _, b in pairs], float).reshape(-1, m, m))
 
     def coefficients(self, K):
-        Ks, Cs = self.aero(K)
+        """Coefficients ``[C0, C1, C2(, C3)]`` of ``P(w; K) = sum_p w^p C_p``.
+
+        K scalar: (m, m) matrices; K a 1-D array (k,): the K-dependent ones
+        have shape (k, m, m) (C0, C1 stay (m, m) and broadcast).
+        """
+        Ks, Cs = self.aero(K) if np.ndim(K) == 0 else self.aero_at(K)
         C = [self.Kg.astype(complex), 1j * (self.alpha * self.Mg + self.beta * self.Kg),
              -(self.Mg + Ks + 1j * Cs)]
         if self.modified and self.beta != 0.0:
@@ -241,23 +246,15 @@ def _onset_newton(model: ReducedModel, br: Branch, i, tol=1e-14, max_iter=12):
     q0 = (1 - t) * qa + t * qb
     c = q0 / np.vdot(q0, q0).real
     q = q0 / np.vdot(c, q0)
-    Mg, Kg = model.Mg, model.Kg
-    C1 = 1j * (model.alpha * Mg + model.beta * Kg)
-    cubic = model.modified and model.beta != 0.0
     h = AERO_STEP
     for _ in range(max_iter):
         if not K > 0:
             return None
-        Ks, Cs = model.aero_at(np.array([K, K * (1 + h), K * (1 - h)]))
-        dKs, dCs = (Ks[1] - Ks[2]) / (2 * h * K), (Cs[1] - Cs[2]) / (2 * h * K)
-        C2 = -(Mg + Ks[0] + 1j * Cs[0])
-        P = Kg + w * C1 + w**2 * C2
-        dPw = C1 + 2 * w * C2
-        dPK = -w**2 * (dKs + 1j * dCs)
-        if cubic:
-            C3 = -1j * model.beta * Ks[0]
-            P, dPw = P + w**3 * C3, dPw + 3 * w**2 * C3
-            dPK = dPK - 1j * model.beta * w**3 * dKs
+        C = model.coefficients(K)
+        Cp, Cm = model.coefficients(K * (1 + h)), model.coefficients(K * (1 - h))
+        P = sum(w**p * Cq for p, Cq in enumerate(C))
+        dPw = sum(p * w**(p - 1) * Cq for p, Cq in enumerate(C) if p > 0)
+        dPK = sum(w**p * (a_ - b_) for p, (a_, b_) in enumerate(zip(Cp, Cm))) / (2 * h * K)
         try:
             u = np.linalg.solve(P, np.column_stack([dPK @ q, dPw @ q, P @ q]))
         except np.linalg.LinAlgError:
@@ -335,9 +332,9 @@ def _table_starts(model, branches, U):
 
 def _polish(model, U, w, q, tol=TABLE_TOL, max_iter=TABLE_ITER):
     """Newton's method on ``P(w; B Re(w) / U) q = 0``, ``c^H q = 1`` for many
-    (speed, start) pairs at once.
+    (speed, start) pairs at once (``P`` from :meth:`ReducedModel.coefficients`).
 
-    The slopes of the aerodynamics in K (central differences) are taken at
+    The slopes of the coefficients in K (central differences) are taken at
     the start and kept (they only enter the Jacobian); the residual is exact.
     A pair has converged when its step is below ``tol``, or below
     :data:`TABLE_ACCEPT` after a step that shrank at least 100-fold (Newton's
@@ -358,30 +355,29 @@ def _polish(model, U, w, q, tol=TABLE_TOL, max_iter=TABLE_ITER):
     if n == 0:
         return w, q, np.zeros(0, bool)
     B = model.width
-    Mg, Kg = model.Mg, model.Kg
-    C1 = 1j * (model.alpha * Mg + model.beta * Kg)
-    cubic = model.modified and model.beta != 0.0
     c = q / np.einsum("ij,ij->i", q.conj(), q).real[:, None]
     w = np.asarray(w, complex).copy()
     q = q / np.einsum("ij,ij->i", c.conj(), q)[:, None]
-    eta = np.full(n, np.inf)
     prev = np.full(n, np.inf)
-    active = np.ones(n, bool)
     ok = np.zeros(n, bool)
     h = AERO_STEP
     K0 = B * w.real / U
-    if np.any(~(K0 > 0)):
-        active &= K0 > 0
+    active = K0 > 0
     a = np.flatnonzero(active)
-    Kp, Kc = model.aero_at(np.concatenate([K0[a] * (1 + h), K0[a] * (1 - h)]))
-    dKs = np.zeros((n, m, m))
-    dCs = np.zeros((n, m, m))
-    dKs[a] = (Kp[:a.size] - Kp[a.size:]) / (2 * h * K0[a])[:, None, None]
-    dCs[a] = (Kc[:a.size] - Kc[a.size:]) / (2 * h * K0[a])[:, None, None]
-    del Kp, Kc
+    # slopes dC_p / dK of the K-dependent coefficients, at the start
+    Cp = model.coefficients(K0[a] * (1 + h))
+    Cm = model.coefficients(K0[a] * (1 - h))
+    slopes = {}
+    for p_, (x1, x2) in enumerate(zip(Cp, Cm)):
+        d = np.asarray(x1) - np.asarray(x2)
+        if d.ndim == 3 and np.any(d != 0):
+            full = np.zeros((n, m, m), complex)
+            full[a] = d / (2 * h * K0[a])[:, None, None]
+            slopes[p_] = full
+    del Cp, Cm
 
     def mv(A, x):
-        return np.einsum("kij,kj->ki", A, x)
+        return np.einsum("kij,kj->ki", A, x) if A.ndim == 3 else x @ A.T
 
     for _ in range(max_iter):
         a = np.flatnonzero(active)
@@ -395,25 +391,23 @@ def _polish(model, U, w, q, tol=TABLE_TOL, max_iter=TABLE_ITER):
             a, wa, qa, ua, K = a[~bad], wa[~bad], qa[~bad], ua[~bad], K[~bad]
             if a.size == 0:
                 break
-        Ks, Cs = model.aero_at(K)
+        C = model.coefficients(K)
         W = wa[:, None]
-        C2q = -(qa @ Mg.T + mv(Ks, qa) + 1j * mv(Cs, qa))
-        C1q = qa @ C1.T
-        r = qa @ Kg.T + W * C1q + W**2 * C2q
-        dPwq = C1q + 2 * W * C2q
-        dKq = mv(dKs[a], qa)
-        dPKq = -W**2 * (dKq + 1j * mv(dCs[a], qa))
-        P = (Kg + wa[:, None, None] * C1) - (wa**2)[:, None, None] * (Mg + Ks + 1j * Cs)
-        if cubic:
-            Ksq = mv(Ks, qa)
-            C3q = -1j * model.beta * Ksq
-            r = r + W**3 * C3q
-            dPwq = dPwq + 3 * W**2 * C3q
-            dPKq = dPKq - 1j * model.beta * W**3 * dKq
-            P = P - 1j * model.beta * (wa**3)[:, None, None] * Ks
+        P = np.zeros((a.size, m, m), complex)
+        r = np.zeros((a.size, m), complex)
+        dPwq = np.zeros((a.size, m), complex)
+        dPKq = np.zeros((a.size, m), complex)
+        for p_, Cp_ in enumerate(C):
+            Cq = mv(np.asarray(Cp_), qa)
+            P += (wa**p_)[:, None, None] * Cp_
+            r += W**p_ * Cq
+            if p_ > 0:
+                dPwq += p_ * W**(p_ - 1) * Cq
+            if p_ in slopes:
+                dPKq += W**p_ * mv(slopes[p_][a], qa)
+        del C
         J1 = dPwq + dPKq * (B / ua)[:, None]
         J2 = 1j * dPwq
-        del Ks, Cs
         try:
             sol = np.linalg.solve(P, np.stack([J1, J2, r], axis=2))
         except np.linalg.LinAlgError:
@@ -437,7 +431,7 @@ def _polish(model, U, w, q, tol=TABLE_TOL, max_iter=TABLE_ITER):
         step = np.where(det != 0, step, np.inf)
         done = (step <= tol) | ((step <= TABLE_ACCEPT) & (step <= 0.01 * prev[a]))
         ok[a] = done
-        prev[a], eta[a] = step, step
+        prev[a] = step
         active[a] = ~done & np.isfinite(step)
     q = q / np.linalg.norm(q, axis=1)[:, None]
     return w, q, ok
