@@ -32,8 +32,12 @@ FAMILIES = {
 }
 #: element groups kept whole: Dongting's 224 stays, split, would each add their
 #: string modes below the deck's torsion (hundreds of local modes that no
-#: 20-mode basis holds); Humen's cables, hangers and back-stays are split
-SKIP = {"humen": (), "dongting": ("cable",)}
+#: 20-mode basis holds), and its bearings (short pin-ended links: split, their inner
+#: nodes would be mechanisms); Humen's cables, hangers and back-stays are split
+SKIP = {"humen": (), "dongting": ("cable", "bearing")}
+#: shortest piece (m): Dongting's towers have 2 m elements, whose 3 cm pieces
+#: the mechanism check reads as free motions
+MIN_LENGTH = {"humen": 0.0, "dongting": 0.25}
 #: a small "quick" selection of each family
 QUICK = {"fine": ("h10", "h1"), "humen": ("x1", "x4"), "dongting": ("x1", "x4"),
          "multispan": ("2k", "20k")}
@@ -58,10 +62,11 @@ def fine_case(element_length: float, span: float = 3000.0):
 
 
 def subdivide(structure: Structure, n: int, name: str | None = None,
-              skip=()) -> Structure:
+              skip=(), min_length: float = 0.0) -> Structure:
     """Every element split into ``n`` equal elements (same section, EA, mass
     per length, orientation and axial force); new deck nodes join the deck.
-    Elements of the groups in ``skip`` stay whole.
+    Elements of the groups in ``skip`` stay whole, and none is split into
+    pieces shorter than ``min_length`` (m).
 
     Supports, rigid links, point masses and springs stay on their nodes.
     ``n = 1`` returns the structure unchanged.
@@ -75,17 +80,23 @@ def subdivide(structure: Structure, n: int, name: str | None = None,
     count = len(X[0])
     elements = []
     deck = set(structure.deck_nodes)
-    t = np.arange(1, n)[:, None] / n
     for e in structure.elements:
         if not isinstance(e, (Beam, Truss)) or getattr(e, "group", "") in skip:
             elements.append(e)
             continue
         a, b = X[0][e.i], X[0][e.j]
-        inner = list(range(count, count + n - 1))
-        X.append(a + t * (b - a))
-        count += n - 1
+        k_n = n
+        if min_length > 0:
+            k_n = max(1, min(n, int(np.linalg.norm(b - a) // min_length)))
+        if k_n == 1:
+            elements.append(e)
+            continue
+        tt = np.arange(1, k_n)[:, None] / k_n
+        inner = list(range(count, count + k_n - 1))
+        X.append(a + tt * (b - a))
+        count += k_n - 1
         chain = [e.i] + inner + [e.j]
-        for k in range(n):
+        for k in range(k_n):
             elements.append(replace(e, i=chain[k], j=chain[k + 1]))
         if e.i in deck and e.j in deck and getattr(e, "group", "") == "deck":
             deck.update(inner)
@@ -103,7 +114,8 @@ def family_case(family: str, param):
         return fine_case(param)
     if family in ("humen", "dongting"):
         case = get_case(family)
-        return case.with_structure(subdivide(case.structure, param, skip=SKIP[family]))
+        return case.with_structure(subdivide(case.structure, param, skip=SKIP[family],
+                                             min_length=MIN_LENGTH[family]))
     if family == "multispan":
         return continuous_case(param)
     raise ValueError(f"unknown family {family!r}; valid: {', '.join(FAMILIES)}")
