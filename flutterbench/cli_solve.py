@@ -75,7 +75,8 @@ def _solve(p):
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--critical-only", action="store_true",
                    help="compute only the critical point (full-order: modal estimate, Newton "
-                        "flutter point and a two-speed bracket; no sweep)")
+                        "flutter point and a two-speed bracket; multimode: the K-search "
+                        "without its per-speed table)")
 
     def run(args):
         from .results import save_result, summary
@@ -130,6 +131,9 @@ def _solve(p):
         if args.output:
             save_result(ds, args.output)
         s = summary(ds)
+        n_fb = int(ds.attrs.get("count_newton_fallbacks", 0))
+        if n_fb:
+            s["newton_fallbacks"] = n_fb
         if args.json:
             print(json.dumps(s))
             return 0
@@ -149,6 +153,8 @@ def _solve(p):
               + (f" [basis: {ds.attrs['certificate_basis']}; speeds "
                  f"{ds.attrs['certificate_speed_range']}]" if "certificate_basis" in ds.attrs
                  else ""))
+        if ds.attrs.get("fallbacks"):
+            print(f"warning: {ds.attrs['fallbacks']} (slower than the fast path)")
         if not s["converged"]:
             print("warning: some (speed, mode) points have no converged solution "
                   "(see the result's 'converged' variable)")

@@ -233,6 +233,12 @@ class Solver:
         default cannot confirm (the candidate is only reported)."""
         return None
 
+    def _fallback_note(self, ctx) -> str:
+        """A sentence on fallbacks from the solver's fast path ('' if none):
+        the template adds it to ``status_reason`` and warns (a fallback can
+        cost a hundred times the fast path)."""
+        return ""
+
     def _shows_progress(self, ctx) -> bool:
         """Whether the computation advances a progress bar over the speeds."""
         return False
@@ -324,8 +330,14 @@ class Solver:
                 cert, crit = self._certify(ctx, job, out, crit)
         options_record = {**{k: common[k] for k in ("modes", "certify", "critical_only")},
                           **mine}
-        return self._dataset(problem, job, out, crit, cert, options_record,
-                             self._counters(ctx))
+        ds = self._dataset(problem, job, out, crit, cert, options_record, self._counters(ctx))
+        note = self._fallback_note(ctx)
+        if note:
+            old = ds.attrs.get("status_reason", "")
+            ds.attrs["status_reason"] = f"{old} {note}." if old else f"{note}."
+            ds.attrs["fallbacks"] = note
+            warnings.warn(f"{self.name}: {note}", RuntimeWarning, stacklevel=2)
+        return ds
 
     # ----------------------------------------------------------- critical
     def _critical(self, problem, out: Outcome) -> Critical:

@@ -24,6 +24,10 @@ from .energy import energy_shares
 from .frequency.ksearch import ReducedModel, k_grid, ksearch_onsets, ksearch_table, track_branches
 
 
+#: critical-only results: the critical branch at U_cr (1 -+ this) and at U_cr
+CRITICAL_BRACKET = 0.02
+
+
 @dataclass
 class Reduced:
     """A reduced model and what its coordinates mean.
@@ -64,9 +68,20 @@ class ReducedFrequencySolver(Solver):
         branches = track_branches(red.model, k_grid(red.model, U, red.n_k), red.positions)
         onsets = {c: _Onset(Uc, complex(0.0, wc), q)
                   for c, (Uc, wc, q) in ksearch_onsets(red.model, branches, U).items()}
+        columns = list(job.modes)
+        method = "K-search: onset where Im(w) of a branch changes sign, by root finding in K"
         if job.critical_only:
-            return self._critical_outcome(job, red, onsets)
-        lam, vecs = ksearch_table(red.model, branches, U)
+            method = "K-search (critical only: no per-speed table)"
+            if onsets:       # the critical branch below, at and above its onset
+                c = min(onsets, key=lambda k: onsets[k].U)
+                Uc = onsets[c].U
+                U = Uc * np.array([1 - CRITICAL_BRACKET, 1.0, 1 + CRITICAL_BRACKET])
+                branches, columns, onsets = [branches[c]], [columns[c]], {0: onsets[c]}
+            else:
+                U = U[[0, -1]]
+        lam, vecs, n_fallback = ksearch_table(red.model, branches, U)
+        if job.critical_only and onsets:
+            lam[1, 0] = onsets[0].lam        # the onset itself: real frequency, zero damping
         energy = None
         if red.Phi is not None:
             fn = energy_shares(job.problem.system, red.Phi)
@@ -75,27 +90,12 @@ class ReducedFrequencySolver(Solver):
                 have = [i for i in range(len(U)) if vecs[i][c] is not None]
                 if have:
                     energy[have, c] = fn(np.column_stack([vecs[i][c] for i in have]))
-        out = Outcome(U, list(job.modes), lam, onsets, converged=np.isfinite(lam),
-                      energy=energy, method="K-search: onset where Im(w) of a branch "
-                                            "changes sign, by root finding in K")
+        out = Outcome(U, columns, lam, onsets, converged=np.isfinite(lam), energy=energy,
+                      method=method)
         out.attrs["note"] = ("off the critical point, eigenvalues are the k-method's "
                              "lambda = i w at U = B Re(w) / K")
+        out.attrs["table_fallbacks"] = int(n_fallback)
         return out
-
-    def _critical_outcome(self, job, red, onsets):
-        """Critical only: the critical branch at its onset, no table."""
-        method = "K-search (critical only: no per-speed table)"
-        if not onsets:
-            U = job.wind_speeds[[0, -1]]
-            return Outcome(U, list(job.modes), np.full((2, len(job.modes)), np.nan + 0j),
-                           converged=np.zeros((2, len(job.modes)), bool), method=method)
-        c = min(onsets, key=lambda k: onsets[k].U)
-        s = onsets[c]
-        energy = None
-        if red.Phi is not None:
-            energy = energy_shares(job.problem.system, red.Phi)(s.vec[:, None]).reshape(1, 1, 4)
-        return Outcome(np.array([s.U]), [job.modes[c]], np.array([[s.lam]]), {0: s},
-                       energy=energy, method=method)
 
     def _confirm(self, ctx, job, candidate):
         """A candidate of the enlarged basis is this method's own answer on a

@@ -340,6 +340,10 @@ class SweepSolver(Solver):
                f"modal estimates (lowest {cands[0].U:.6g} m/s)")
         out.notes.insert(0, f"critical only: {why}; bracketed by the {self.name} sweep "
                             f"instead (fallback)")
+        note = getattr(ctx, "basis", None)
+        if note is not None and hasattr(note, "note_fallback"):
+            note.note_fallback(f"critical point: modal estimate not confirmed -> {self.name} "
+                               f"sweep")
         out.method = f"{self.name} sweep bracket (fallback of critical only)"
         out.attrs["fallback"] = why
         return out

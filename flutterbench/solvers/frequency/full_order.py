@@ -118,4 +118,8 @@ class FullOrderSolver(SweepSolver):
 
     def _counters(self, ctx):
         return {"eigen_solves": ctx.basis.n_solves,
-                "factorizations": ctx.basis.n_factorizations}
+                "factorizations": ctx.basis.n_factorizations,
+                "newton_fallbacks": ctx.basis.n_newton_fallbacks}
+
+    def _fallback_note(self, ctx):
+        return ctx.basis.fallback_summary()

@@ -13,6 +13,15 @@ sign from positive (decaying) to negative (growing): there w is real and
 is the flutter frequency, and ``U = B w / K`` the critical speed.  Off the
 critical point, the branch's complex w at ``U = B Re(w) / K`` gives the
 k-method's damping estimate ``lambda = i w``.
+
+The per-speed table (:func:`branch_table`) is filled from the branches'
+eigen-solutions on the K grid: each (branch, speed) starts from the
+interpolation between the two grid points whose speeds bracket U and is
+polished by Newton's method on the small nonlinear eigenproblem
+``P(w; K = B Re(w) / U) q = 0``, ``c^H q = 1``, all (branch, speed) pairs at
+once (batched m x m solves), to round-off; no root finding with a dense
+eigen-solve per evaluation (:func:`branch_at_speed`, kept as the reference
+and as the fallback of a pair whose Newton iteration fails).
 """
 from __future__ import annotations
 
@@ -72,9 +81,29 @@ class ReducedModel:
     alpha: float = 0.0
     beta: float = 0.0
     modified: bool = False
+    #: optional ``aero_many(K) -> (Ks, Cs)`` for an array K of shape (n,), giving
+    #: arrays of shape (n, m, m) (default: ``aero`` called for each K)
+    aero_many: callable = None
+
+    def aero_at(self, K):
+        """``(Ks, Cs)`` at every K of a 1-D array, shape (n, m, m) each."""
+        K = np.asarray(K, float)
+        if self.aero_many is not None:
+            return self.aero_many(K)
+        pairs = [self.aero(float(k)) for k in K]
+        m = self.Mg.shape[0]
+        if not pairs:
+            return np.zeros((0, m, m)), np.zeros((0, m, m))
+        return (np.array([a for a, _ in pairs], float).reshape(-1, m, m),
+                np.array([b for _, b in pairs], float).reshape(-1, m, m))
 
     def coefficients(self, K):
-        Ks, Cs = self.aero(K)
+        """Coefficients ``[C0, C1, C2(, C3)]`` of ``P(w; K) = sum_p w^p C_p``.
+
+        K scalar: (m, m) matrices; K a 1-D array (k,): the K-dependent ones
+        have shape (k, m, m) (C0, C1 stay (m, m) and broadcast).
+        """
+        Ks, Cs = self.aero(K) if np.ndim(K) == 0 else self.aero_at(K)
         C = [self.Kg.astype(complex), 1j * (self.alpha * self.Mg + self.beta * self.Kg),
              -(self.Mg + Ks + 1j * Cs)]
         if self.modified and self.beta != 0.0:
@@ -123,6 +152,18 @@ def _match(w, Q, ref_vec, ref_w):
     return int(np.argmax(c - 1e-3 * dist))
 
 
+def _match_many(w, Q, refs, ref_w):
+    """:func:`_match` for several branches at once: indices (b,) and the
+    Eq. (15) correlations of the picks (b,); refs has shape (b, m)."""
+    num = np.abs(np.conj(refs) @ Q) ** 2                          # (b, r)
+    den = (np.einsum("bi,bi->b", np.conj(refs), refs).real[:, None]
+           * np.einsum("ij,ij->j", np.conj(Q), Q).real[None, :])
+    c = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
+    dist = np.abs(w[None, :] - ref_w[:, None]) / np.maximum(np.abs(ref_w), 1e-300)[:, None]
+    pick = np.argmax(c - 1e-3 * dist, axis=1)
+    return pick, c[np.arange(len(pick)), pick]
+
+
 @dataclass
 class Branch:
     K: np.ndarray        # descending reduced frequencies
@@ -159,11 +200,12 @@ def track_branches(model: ReducedModel, K_grid, start_modes, min_correlation=0.8
         branches.append(Branch([K_grid[0]], [w0[i]], [Q0[:, i]], j))
     for K in K_grid[1:]:
         w, Q = model.solve(K)
-        for br in branches:
-            i = _match(w, Q, br.Q[-1], br.w[-1])
-            if i is None:
-                continue
-            if correlation(br.Q[-1], Q[:, i]) < min_correlation and max_refine > 0:
+        if len(w) == 0 or not branches:
+            continue
+        picks, corr = _match_many(w, Q, np.array([br.Q[-1] for br in branches]),
+                                  np.array([br.w[-1] for br in branches]))
+        for br, i, ci in zip(branches, picks, corr):
+            if ci < min_correlation and max_refine > 0:
                 # refine between the last K and this one
                 sub = np.geomspace(br.K[-1], K, 4)[1:-1]
                 for Ks in sub:
@@ -292,16 +334,72 @@ def _root(model, K_lo, K_hi, ref_v, ref_w, value, xtol):
     return None
 
 
+
 def branch_onset_state(model: ReducedModel, br: Branch, xtol=1e-12, tol=1e-9):
-    """As :func:`branch_onset`, with the branch's vector: (K, w, q) or None."""
+    """As :func:`branch_onset`, with the branch's vector: (K, w, q) or None.
+
+    The crossing between the two grid points that bracket it is solved by
+    Newton's method on ``P(w; K) q = 0`` with w real (:func:`_onset_newton`,
+    started from the linear interpolation of Im w); Brent's method on
+    ``Im w(K)`` (a dense eigen-solve per evaluation) where that fails."""
     im = br.w.imag
     for i in range(len(im) - 1):
         if im[i] > 0 and im[i + 1] < -tol * abs(br.w[i + 1]):
-            hit = _root(model, br.K[i + 1], br.K[i], br.Q[i], br.w[i],
-                        lambda w, K: w.imag, xtol * br.K[i])
+            hit = _onset_newton(model, br, i)
+            if hit is None:
+                hit = _root(model, br.K[i + 1], br.K[i], br.Q[i], br.w[i],
+                            lambda w, K: w.imag, xtol * br.K[i])
             if hit is not None:
                 return hit
     return None
+
+
+def _onset_newton(model: ReducedModel, br: Branch, i, tol=1e-14, max_iter=12):
+    """Onset (K, w real, q) of a branch between its grid points i and i + 1 by
+    Newton's method on ``P(w; K) q = 0``, ``c^H q = 1`` (unknowns K and real
+    w), or None if it fails or leaves the bracket."""
+    wa, wb = br.w[i], br.w[i + 1]
+    t = wa.imag / (wa.imag - wb.imag)
+    Ka, Kb = br.K[i], br.K[i + 1]
+    K = Ka + t * (Kb - Ka)
+    w = (wa + t * (wb - wa)).real
+    qa, qb = br.Q[i], br.Q[i + 1]
+    ph = np.vdot(qb, qa)
+    qb = qb * (ph / abs(ph)) if abs(ph) > 0 else qb
+    q0 = (1 - t) * qa + t * qb
+    c = q0 / np.vdot(q0, q0).real
+    q = q0 / np.vdot(c, q0)
+    h = AERO_STEP
+    for _ in range(max_iter):
+        if not K > 0:
+            return None
+        C = model.coefficients(K)
+        Cp, Cm = model.coefficients(K * (1 + h)), model.coefficients(K * (1 - h))
+        P = sum(w**p * Cq for p, Cq in enumerate(C))
+        dPw = sum(p * w**(p - 1) * Cq for p, Cq in enumerate(C) if p > 0)
+        dPK = sum(w**p * (a_ - b_) for p, (a_, b_) in enumerate(zip(Cp, Cm))) / (2 * h * K)
+        try:
+            u = np.linalg.solve(P, np.column_stack([dPK @ q, dPw @ q, P @ q]))
+        except np.linalg.LinAlgError:
+            return None
+        a1, a2, g = np.conj(c) @ u
+        A = np.array([[a1.real, a2.real], [a1.imag, a2.imag]])
+        try:
+            dK, dw = np.linalg.solve(A, [-g.real, -g.imag])
+        except np.linalg.LinAlgError:
+            return None
+        q = q - u[:, 2] - u[:, 0] * dK - u[:, 1] * dw
+        q = q / np.vdot(c, q)
+        K, w = K + dK, w + dw
+        if max(abs(dK) / K, abs(dw) / abs(w)) <= tol:
+            break
+    else:
+        return None
+    lo, hi = min(Ka, Kb), max(Ka, Kb)
+    qn = q / np.linalg.norm(q)
+    if not (lo * (1 - 1e-9) <= K <= hi * (1 + 1e-9)) or correlation(q0, qn) < 0.9:
+        return None
+    return float(K), complex(w, 0.0), qn
 
 
 def branch_at_speed(model: ReducedModel, br: Branch, U):
@@ -314,6 +412,221 @@ def branch_at_speed(model: ReducedModel, br: Branch, U):
             if hit is not None:
                 return hit[1], hit[2]
     return np.nan + 0j, None
+
+
+#: relative step of the central differences of the modal aerodynamics in K
+AERO_STEP = 1e-5
+#: Newton iterations of the table polish, and its convergence (relative step)
+TABLE_ITER = 12
+TABLE_TOL = 1e-14
+#: a table step below this that shrank 100-fold is the last one needed
+TABLE_ACCEPT = 1e-9
+
+
+def _bracketing_interval(Us, u):
+    """First grid interval ``[i, i+1]`` whose speeds bracket u, or -1."""
+    s = (Us[:-1] - u) * (Us[1:] - u) <= 0
+    return int(np.argmax(s)) if s.any() else -1
+
+
+def _table_starts(model, branches, U):
+    """Start points (i, j, w0, q0) of the table polish, by linear
+    interpolation between the grid points that bracket each speed."""
+    rows = []
+    for j, br in enumerate(branches):
+        Us = br.speeds(model.width)
+        for i, u in enumerate(U):
+            if u == 0:
+                continue
+            k = _bracketing_interval(Us, u)
+            if k < 0:
+                continue
+            d = Us[k + 1] - Us[k]
+            t = (u - Us[k]) / d if d != 0 else 0.0
+            qa, qb = br.Q[k], br.Q[k + 1]
+            ph = np.vdot(qb, qa)
+            qb = qb * (ph / abs(ph)) if abs(ph) > 0 else qb
+            rows.append((i, j, k, br.w[k] + t * (br.w[k + 1] - br.w[k]), (1 - t) * qa + t * qb))
+    return rows
+
+
+def _polish(model, U, w, q, tol=TABLE_TOL, max_iter=TABLE_ITER):
+    """Newton's method on ``P(w; B Re(w) / U) q = 0``, ``c^H q = 1`` for many
+    (speed, start) pairs at once (``P`` from :meth:`ReducedModel.coefficients`).
+
+    The slopes of the coefficients in K (central differences) are taken at
+    the start and kept (they only enter the Jacobian); the residual is exact.
+    A pair has converged when its step is below ``tol``, or below
+    :data:`TABLE_ACCEPT` after a step that shrank at least 100-fold (Newton's
+    quadratic convergence: the next step would be below ``tol``).
+
+    Parameters
+    ----------
+    U : ndarray, shape (n,), m/s (positive)
+    w : complex ndarray, shape (n,), rad/s: start frequencies
+    q : complex ndarray, shape (n, m): start vectors
+
+    Returns
+    -------
+    w, q : as the input, converged values (q of unit norm)
+    ok : bool ndarray, shape (n,)
+    """
+    n, m = q.shape
+    if n == 0:
+        return w, q, np.zeros(0, bool)
+    B = model.width
+    c = q / np.einsum("ij,ij->i", q.conj(), q).real[:, None]
+    w = np.asarray(w, complex).copy()
+    q = q / np.einsum("ij,ij->i", c.conj(), q)[:, None]
+    prev = np.full(n, np.inf)
+    ok = np.zeros(n, bool)
+    h = AERO_STEP
+    K0 = B * w.real / U
+    active = K0 > 0
+    a = np.flatnonzero(active)
+    # slopes dC_p / dK of the K-dependent coefficients, at the start
+    Cp = model.coefficients(K0[a] * (1 + h))
+    Cm = model.coefficients(K0[a] * (1 - h))
+    slopes = {}
+    for p_, (x1, x2) in enumerate(zip(Cp, Cm)):
+        d = np.asarray(x1) - np.asarray(x2)
+        if d.ndim == 3 and np.any(d != 0):
+            full = np.zeros((n, m, m), complex)
+            full[a] = d / (2 * h * K0[a])[:, None, None]
+            slopes[p_] = full
+    del Cp, Cm
+
+    def mv(A, x):
+        return np.einsum("kij,kj->ki", A, x) if A.ndim == 3 else x @ A.T
+
+    for _ in range(max_iter):
+        a = np.flatnonzero(active)
+        if a.size == 0:
+            break
+        wa, qa, ua = w[a], q[a], U[a]
+        K = B * wa.real / ua
+        bad = ~(K > 0)
+        if bad.any():
+            active[a[bad]] = False
+            a, wa, qa, ua, K = a[~bad], wa[~bad], qa[~bad], ua[~bad], K[~bad]
+            if a.size == 0:
+                break
+        C = model.coefficients(K)
+        W = wa[:, None]
+        P = np.zeros((a.size, m, m), complex)
+        r = np.zeros((a.size, m), complex)
+        dPwq = np.zeros((a.size, m), complex)
+        dPKq = np.zeros((a.size, m), complex)
+        for p_, Cp_ in enumerate(C):
+            Cq = mv(np.asarray(Cp_), qa)
+            P += (wa**p_)[:, None, None] * Cp_
+            r += W**p_ * Cq
+            if p_ > 0:
+                dPwq += p_ * W**(p_ - 1) * Cq
+            if p_ in slopes:
+                dPKq += W**p_ * mv(slopes[p_][a], qa)
+        del C
+        J1 = dPwq + dPKq * (B / ua)[:, None]
+        J2 = 1j * dPwq
+        try:
+            sol = np.linalg.solve(P, np.stack([J1, J2, r], axis=2))
+        except np.linalg.LinAlgError:
+            sol = np.stack([np.linalg.lstsq(Pk, np.column_stack([j1, j2, rk]), rcond=None)[0]
+                            for Pk, j1, j2, rk in zip(P, J1, J2, r)])
+        del P
+        ca = c[a].conj()
+        a1 = np.einsum("ki,ki->k", ca, sol[:, :, 0])
+        a2 = np.einsum("ki,ki->k", ca, sol[:, :, 1])
+        g = -np.einsum("ki,ki->k", ca, sol[:, :, 2])
+        det = a1.real * a2.imag - a2.real * a1.imag
+        safe = np.where(det != 0, det, 1.0)
+        d0 = (g.real * a2.imag - a2.real * g.imag) / safe
+        d1 = (a1.real * g.imag - a1.imag * g.real) / safe
+        dq = -sol[:, :, 2] - sol[:, :, 0] * d0[:, None] - sol[:, :, 1] * d1[:, None]
+        step = np.hypot(d0, d1) / np.maximum(np.abs(wa), 1e-300)
+        t = np.minimum(1.0, 0.1 / np.maximum(step, 1e-300))   # at most 10 % per step
+        w[a] = wa + t * (d0 + 1j * d1)
+        qn = qa + t[:, None] * dq
+        q[a] = qn / np.einsum("ki,ki->k", ca, qn)[:, None]
+        step = np.where(det != 0, step, np.inf)
+        done = (step <= tol) | ((step <= TABLE_ACCEPT) & (step <= 0.01 * prev[a]))
+        ok[a] = done
+        prev[a] = step
+        active[a] = ~done & np.isfinite(step)
+    q = q / np.linalg.norm(q, axis=1)[:, None]
+    return w, q, ok
+
+
+def branch_table(model: ReducedModel, branches, wind_speeds):
+    """Every branch at every wind speed (the k-method's ``w`` at ``U = B Re w / K``).
+
+    Parameters
+    ----------
+    branches : list of Branch
+        From :func:`track_branches`.
+    wind_speeds : array_like, shape (n,), m/s
+
+    Returns
+    -------
+    w : complex ndarray, shape (n, b), rad/s (NaN where a branch does not
+        reach the speed; at U = 0 the still-air frequency)
+    Q : complex ndarray, shape (n, b, m): unit vectors (NaN where w is)
+    n_fallback : int
+        Pairs whose Newton polish failed and were root-found instead
+        (:func:`branch_at_speed`).
+    """
+    U = np.asarray(wind_speeds, float)
+    m = model.Mg.shape[0]
+    nb = len(branches)
+    w = np.full((len(U), nb), np.nan + 0j)
+    Q = np.full((len(U), nb, m), np.nan + 0j)
+    if np.any(U == 0) and nb:
+        w0, Q0 = model.still_air()
+        w_nat = np.sqrt(np.diag(model.Kg) / np.diag(model.Mg))
+        for j, br in enumerate(branches):
+            e = np.zeros(m, complex)
+            e[br.mode] = 1
+            k0 = _match(w0, Q0, e, w_nat[br.mode])
+            w[U == 0, j] = w0[k0]
+            Q[U == 0, j] = Q0[:, k0]
+    rows = _table_starts(model, branches, U)
+    if not rows:
+        return w, Q, 0
+    ii = np.array([r[0] for r in rows])
+    jj = np.array([r[1] for r in rows])
+    ws, qs, ok = _polish(model, U[ii], np.array([r[3] for r in rows]),
+                         np.array([r[4] for r in rows]))
+    # the polished pair must continue its branch: close to its start, same shape
+    start_q = np.array([r[4] for r in rows])
+    start_w = np.array([r[3] for r in rows])
+    corr = (np.abs(np.einsum("ki,ki->k", start_q.conj(), qs)) ** 2
+            / np.einsum("ki,ki->k", start_q.conj(), start_q).real)
+    ok &= (np.abs(ws - start_w) <= 0.1 * np.abs(start_w)) & (corr >= 0.9)
+    w[ii[ok], jj[ok]] = ws[ok]
+    Q[ii[ok], jj[ok]] = qs[ok]
+    n_fallback = 0
+    for r in np.flatnonzero(~ok):
+        i, j = ii[r], jj[r]
+        wf, qf = branch_at_speed(model, branches[j], U[i])
+        w[i, j] = wf
+        if qf is not None:
+            Q[i, j] = qf
+        n_fallback += 1
+    return w, Q, n_fallback
+
+
+def branch_onsets(model: ReducedModel, branches, wind_speeds):
+    """Onsets ``{branch index: (U_cr, w_cr)}`` within the speed range."""
+    U = np.asarray(wind_speeds, float)
+    onsets = {}
+    for j, br in enumerate(branches):
+        hit = branch_onset(model, br)
+        if hit is not None:
+            Kc, wc = hit
+            Uc = model.width * wc.real / Kc
+            if U[0] <= Uc <= U[-1]:
+                onsets[j] = (Uc, wc.real)
+    return onsets
 
 
 def k_grid(model: ReducedModel, wind_speeds, n=300):
@@ -329,33 +642,22 @@ def k_grid(model: ReducedModel, wind_speeds, n=300):
 
 
 def ksearch_table(model: ReducedModel, branches, wind_speeds):
-    """Eigenvalues ``lambda = i w`` of tracked branches at the given speeds.
+    """Eigenvalues ``lambda = i w`` of tracked branches at the given speeds
+    (:func:`branch_table`).
 
     Returns
     -------
-    lam : complex ndarray, shape (n, m)
+    lam : complex ndarray, shape (n, b)
     vecs : list of lists of vectors (None where a branch does not reach U)
+    n_fallback : int
+        (branch, speed) pairs root-found because their Newton polish failed.
     """
     U = np.asarray(wind_speeds, float)
-    m = len(branches)
-    w_nat = np.sqrt(np.diag(model.Kg) / np.diag(model.Mg))
-    lam = np.full((len(U), m), np.nan + 0j)
-    vecs = [[None] * m for _ in U]
-    w0, Q0 = model.still_air()
-    for c, br in enumerate(branches):
-        j = br.mode
-        e = np.zeros(model.Mg.shape[0], complex)
-        e[j] = 1
-        k0 = _match(w0, Q0, e, w_nat[j])
-        for i, u in enumerate(U):
-            if u == 0:
-                lam[i, c] = 1j * w0[k0]
-                vecs[i][c] = Q0[:, k0]
-            else:
-                w, q = branch_at_speed(model, br, u)
-                lam[i, c] = 1j * w
-                vecs[i][c] = q
-    return lam, vecs
+    w, Q, n_fallback = branch_table(model, branches, U)
+    vecs = [[None] * len(branches) for _ in U]
+    for i, j in zip(*np.nonzero(np.isfinite(w))):
+        vecs[i][j] = Q[i, j]
+    return 1j * w, vecs, n_fallback
 
 
 def ksearch_onsets(model: ReducedModel, branches, wind_speeds, dips=True):
@@ -385,8 +687,15 @@ def ksearch_onsets(model: ReducedModel, branches, wind_speeds, dips=True):
     return onsets
 
 
-def ksearch_sweep(model: ReducedModel, wind_speeds, n_k=300):
+
+def ksearch_sweep(model: ReducedModel, wind_speeds, n_k=300, table=True):
     """Branches, eigenvalues ``lambda = i w`` at the speeds, and onsets.
+
+    Parameters
+    ----------
+    table : bool
+        Fill ``lam`` and ``vecs`` (:func:`branch_table`); False returns
+        NaN / None there (only the onsets are wanted).
 
     Returns
     -------
@@ -397,9 +706,11 @@ def ksearch_sweep(model: ReducedModel, wind_speeds, n_k=300):
     U = np.asarray(wind_speeds, float)
     m = model.Mg.shape[0]
     branches = track_branches(model, k_grid(model, U, n_k), range(m))
-    lam, vecs = ksearch_table(model, branches, U)
-    onsets = {c: o[:2] for c, o in ksearch_onsets(model, branches, U, dips=False).items()}
-    return lam, vecs, onsets
+    lam = np.full((len(U), m), np.nan + 0j)
+    vecs = [[None] * m for _ in U]
+    if table:
+        lam, vecs, _ = ksearch_table(model, branches, U)
+    return lam, vecs, branch_onsets(model, branches, U)
 
 
 #: a branch whose damping Im(w)/|w| dips below this between grid points is refined

@@ -229,4 +229,8 @@ class TimeDomainSolver(SweepSolver):
         out.method = "time-domain sweep, onset by root finding on the measured growth rate"
 
     def _counters(self, ctx):
-        return {"eigen_solves": ctx.basis.n_solves}
+        return {"eigen_solves": ctx.basis.n_solves,
+                "newton_fallbacks": ctx.basis.n_newton_fallbacks}
+
+    def _fallback_note(self, ctx):
+        return ctx.basis.fallback_summary()
