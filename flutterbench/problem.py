@@ -65,7 +65,9 @@ class FlutterProblem:
 
     Attributes
     ----------
-    system : AssembledSystem
+    system : AssembledSystem, MatrixSystem or ModalSystem
+        The structure's matrices: a frame of our elements, an imported
+        model's K and M, or a modal model (generalised coordinates).
     modes : Modes
         The natural modes computed for the problem (the multimode basis and
         the starting points of the full-order tracking).
@@ -94,7 +96,29 @@ class FlutterProblem:
 
     @property
     def width(self) -> float:
-        return self.system.structure.deck_width
+        return self.system.deck_width
+
+    @property
+    def physical(self) -> bool:
+        """True when ``system.K`` and ``system.M`` are physical matrices (a
+        frame or imported FE model); False for a modal model, whose DOFs are
+        generalised coordinates (full-order and time-domain need physical
+        matrices)."""
+        return bool(getattr(self.system, "physical", True))
+
+    @property
+    def stations(self):
+        """The aerodynamic stations (:class:`~flutterbench.aero.Stations`)."""
+        return self.aero.stations
+
+    def require_physical(self, solver: str):
+        """Raise ValueError if the problem is modal (for solvers that need K and M)."""
+        if not self.physical:
+            raise ValueError(f"solver {solver!r} needs the physical stiffness and mass "
+                             f"matrices, but the problem {self.name!r} is a modal model "
+                             f"(natural modes only); use multimode or two-mode, or import "
+                             f"the matrices (format matrix-market, harwell-boeing or "
+                             f"ansys-full)")
 
     @property
     def air_density(self) -> float:

@@ -33,8 +33,13 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..structure import AssembledSystem
+from ..structure.sections import tributary_lengths
 from .conventions import AERO_DOFS, DERIVATIVE_NAMES
 from .derivatives import FlutterDerivatives, get_derivatives
+from .stations import Stations, deck_geometry, stations_of
+
+__all__ = ["AeroelasticModel", "FORMULATIONS", "derivative_layout", "deck_tributary",
+           "station_patterns", "tributary_lengths"]
 
 FORMULATIONS = ("lumped", "consistent")
 _ROW = {"H": 0, "P": 1, "A": 2}        # L, D, M
@@ -56,29 +61,11 @@ def derivative_layout(name):
 
 
 def _deck_geometry(structure):
-    deck = np.asarray(structure.deck_nodes, int)
-    if len(deck) < 2:
-        raise ValueError("the structure needs at least two deck nodes for aerodynamic forces")
-    X = structure.nodes[deck]
-    d = np.diff(X, axis=0)
-    seg = np.linalg.norm(d, axis=1)
-    if np.any(seg <= 0):
-        raise ValueError("consecutive deck nodes coincide")
-    if np.any(np.abs(d[:, 1:]).max(axis=1) > 1e-6 * seg) or np.any(d[:, 0] <= 0):
-        raise ValueError("deck nodes must be ordered along +x on a straight deck (y, z constant)")
-    return deck, seg
-
-
-def tributary_lengths(seg):
-    """Half of each adjacent deck segment, per deck node (m); shape (n_deck,)."""
-    trib = np.zeros(len(seg) + 1)
-    trib[:-1] += seg / 2
-    trib[1:] += seg / 2
-    return trib
+    return deck_geometry(structure)
 
 
 def deck_tributary(structure):
-    """Deck nodes (in order) and their tributary lengths (m)."""
+    """Deck nodes (in order) and their tributary lengths (m) of a frame."""
     deck, seg = _deck_geometry(structure)
     return deck, tributary_lengths(seg)
 
@@ -114,6 +101,20 @@ def _element_shapes(xi, L):
         N[..., 1, col] = v
     N[..., 2, 3], N[..., 2, 9] = -(1 - x), -x
     return N
+
+
+def station_patterns(stations: Stations, width):
+    """Lumped Eq. (4) blocks on the stations' (h, p, alpha), one per derivative
+    (unit rho): ``1/2 B^power L_s`` at (row, column) of each station; sparse,
+    shape (3 n, 3 n)."""
+    n = stations.n_stations
+    out = {}
+    for name in DERIVATIVE_NAMES:
+        r, c, _, pw = derivative_layout(name)
+        vals = 0.5 * width**pw * stations.tributary
+        out[name] = sp.coo_matrix((vals, (3 * np.arange(n) + r, 3 * np.arange(n) + c)),
+                                  shape=(3 * n, 3 * n)).tocsr()
+    return out
 
 
 def _patterns(structure, formulation):
@@ -155,11 +156,16 @@ def _patterns(structure, formulation):
 class AeroelasticModel:
     """Self-excited force matrices of a structure's deck.
 
+    The ``lumped`` patterns are ``T^T P_station T`` with the stations' map
+    T (:mod:`.stations`), for any model; ``consistent`` needs a frame of
+    our beam elements (its shape functions).
+
     Parameters
     ----------
-    system : AssembledSystem
-        The constrained structure; matrices are returned on its independent
-        DOFs (use :attr:`full_patterns` for all 6 n DOFs).
+    system : AssembledSystem, MatrixSystem or ModalSystem
+        The constrained structure, an imported model or a modal model;
+        matrices are returned on its independent DOFs (use
+        :attr:`full_patterns` for all 6 n DOFs of a frame).
     derivatives : FlutterDerivatives or str
         A derivative set, ``'theodorsen'``, or the path of a CSV table.
     air_density : float, kg/m^3
@@ -178,20 +184,44 @@ class AeroelasticModel:
 
     def __init__(self, system: AssembledSystem, derivatives, air_density: float,
                  formulation: str = "lumped"):
-        if not isinstance(system, AssembledSystem):
-            raise TypeError("system must be an AssembledSystem (see structure.assemble)")
+        if not all(hasattr(system, a) for a in ("K", "M", "n_dofs", "deck_width")):
+            raise TypeError("system must be an AssembledSystem (see structure.assemble), a "
+                            "MatrixSystem or a ModalSystem")
         rho = float(air_density)
         if not rho > 0:
             raise ValueError(f"air_density must be positive, got {air_density!r}")
+        if formulation not in FORMULATIONS:
+            raise ValueError(f"formulation must be one of {', '.join(FORMULATIONS)}, "
+                             f"got {formulation!r}")
+        frame = isinstance(system, AssembledSystem)
+        if formulation == "consistent" and not frame:
+            raise ValueError("formulation='consistent' needs a frame model of beam elements "
+                             "(its shape functions); an imported or modal model uses "
+                             "formulation='lumped'")
         self.system = system
         self.derivatives: FlutterDerivatives = get_derivatives(derivatives)
         self.air_density = rho
         self.formulation = formulation
-        self.width = system.structure.deck_width
-        self.full_patterns = _patterns(system.structure, formulation)
-        self.patterns = {k: system.reduce(v) * rho for k, v in self.full_patterns.items()}
-        self.full_patterns = {k: v * rho for k, v in self.full_patterns.items()}
+        self.width = system.deck_width
+        self.stations = stations_of(system)
+        if formulation == "lumped":
+            T = self.stations.T
+            self.patterns = {k: (T.T @ v @ T).tocsr() * rho
+                             for k, v in station_patterns(self.stations, self.width).items()}
+        else:
+            full = _patterns(system.structure, formulation)
+            self.patterns = {k: system.reduce(v) * rho for k, v in full.items()}
         self._kinds = {k: derivative_layout(k)[2] for k in DERIVATIVE_NAMES}
+
+    @property
+    def full_patterns(self):
+        """The patterns on all 6 n DOFs of a frame model (before constraints)."""
+        if not isinstance(self.system, AssembledSystem):
+            raise ValueError("full_patterns exist only for frame models; an imported model's "
+                             "patterns are on its DOFs (patterns)")
+        rho = self.air_density
+        return {k: v * rho for k, v in _patterns(self.system.structure,
+                                                 self.formulation).items()}
 
     def reduced_frequency(self, U, omega):
         """K = B w / U."""
@@ -245,20 +275,20 @@ class AeroelasticModel:
         return np.array([self._kinds[k] == "K" for k in DERIVATIVE_NAMES])
 
     def nodal_matrices(self, U, omega):
-        """Per-deck-node 3 x 3 aeroelastic stiffness and damping (lumped only).
+        """Per-station (deck node) 3 x 3 aeroelastic stiffness and damping (lumped only).
 
         What the two Matrix27 elements of a deck node hold (Eq. 5), in the
         aerodynamic axes (h, p, alpha) and the forces (L, D, M).
 
         Returns
         -------
-        Kn, Cn : ndarray, shape (n_deck, 3, 3)
+        Kn, Cn : ndarray, shape (n_stations, 3, 3)
         """
         if self.formulation != "lumped":
             raise ValueError("nodal matrices exist only for the lumped formulation")
-        deck, trib = deck_tributary(self.system.structure)
-        Kn = np.zeros((len(deck), 3, 3))
-        Cn = np.zeros((len(deck), 3, 3))
+        trib = self.stations.tributary
+        Kn = np.zeros((len(trib), 3, 3))
+        Cn = np.zeros((len(trib), 3, 3))
         if U == 0:
             return Kn, Cn
         d = self.derivatives(self.reduced_frequency(U, omega))

@@ -42,19 +42,10 @@ def van_der_put(omega_h, omega_a, width, mass, mass_moment, air_density, offset=
 
 
 def section_properties(problem):
-    """Deck mass and mass moment per length (from the deck nodes' lumped mass)."""
-    st = problem.system.structure
-    sysm = problem.system
-    full_to_q = -np.ones(st.n_dofs, int)
-    full_to_q[sysm.dofs] = np.arange(len(sysm.dofs))
-    Md = sysm.M.diagonal()
-    X = st.nodes[list(st.deck_nodes)]
-    length = float(np.linalg.norm(X[-1] - X[0]))
-    out = []
-    for comp in (2, 3):
-        q = full_to_q[[6 * d + comp for d in st.deck_nodes]]
-        out.append(Md[q[q >= 0]].sum() / length if length > 0 else np.nan)
-    return tuple(out)
+    """Deck mass and mass moment per length (``system.section_properties()``:
+    the deck nodes' lumped mass of a frame, the sections' rigid mass of an
+    imported or modal model)."""
+    return problem.system.section_properties()
 
 
 def fundamental_pair(modes):

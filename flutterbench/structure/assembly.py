@@ -45,9 +45,37 @@ class AssembledSystem:
     mass_kind: str
     dofs: np.ndarray
 
+    #: K and M are physical matrices (full-order and time-domain can run)
+    physical = True
+
     @property
     def n_dofs(self) -> int:
         return self.K.shape[0]
+
+    @property
+    def deck_width(self) -> float:
+        """Deck width B of the structure, m."""
+        return self.structure.deck_width
+
+    @property
+    def name(self) -> str:
+        return self.structure.name
+
+    def section_properties(self):
+        """Deck mass (kg/m) and mass moment (kg m^2/m) per length: the deck
+        nodes' lumped uz and rx mass over the deck's length (NaN for a deck
+        of zero length)."""
+        st = self.structure
+        full_to_q = -np.ones(st.n_dofs, int)
+        full_to_q[self.dofs] = np.arange(len(self.dofs))
+        Md = self.M.diagonal()
+        X = st.nodes[list(st.deck_nodes)]
+        length = float(np.linalg.norm(X[-1] - X[0]))
+        out = []
+        for comp in (2, 3):
+            q = full_to_q[[6 * d + comp for d in st.deck_nodes]]
+            out.append(Md[q[q >= 0]].sum() / length if length > 0 else np.nan)
+        return tuple(out)
 
     def reduce(self, A_full):
         """``T^T A T`` for a sparse matrix on all ``6 n`` DOFs."""

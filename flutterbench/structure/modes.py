@@ -23,6 +23,7 @@ import scipy.sparse.linalg as spla
 from scipy.spatial import cKDTree
 
 from .assembly import AssembledSystem, assemble
+from .imported import MatrixSystem, ModalSystem
 from .model import Beam, Structure
 
 LABEL_COMPONENTS = {"LS": 0, "L": 1, "V": 2, "T": 3}
@@ -175,9 +176,13 @@ def deck_energy(system: AssembledSystem, shapes):
     spine's torsional inertia) and consistent-mass coupling between deck nodes
     is included.
 
+    An imported or modal model (:mod:`.imported`) splits the kinetic energy
+    of the deck sections' rigid motion instead
+    (:meth:`~.sections.DeckSections.energy`).
+
     Parameters
     ----------
-    system : AssembledSystem
+    system : AssembledSystem, MatrixSystem or ModalSystem
     shapes : ndarray, shape (nq,) or (nq, k)
 
     Returns
@@ -189,6 +194,8 @@ def deck_energy(system: AssembledSystem, shapes):
         Share of the whole kinetic energy in the deck nodes' DOFs (all six
         components).
     """
+    if not isinstance(system, AssembledSystem):  # an imported or modal model
+        return system.deck_energy(shapes)
     st = system.structure
     full_to_q = -np.ones(st.n_dofs, int)
     full_to_q[system.dofs] = np.arange(len(system.dofs))
@@ -216,7 +223,11 @@ def mirror_symmetry(system: AssembledSystem, full_shapes):
 
     +1 for a symmetric, -1 for an antisymmetric shape; NaN for every mode if
     the structure has no symmetry plane or no deck node has a mirror image.
+    An imported or modal model compares the rigid motion of mirrored deck
+    sections (:meth:`~.sections.DeckSections.mirror_correlation`).
     """
+    if not isinstance(system, AssembledSystem):
+        return system.mirror_symmetry(full_shapes)
     st = system.structure
     deck = np.asarray(st.deck_nodes, int)
     mir = mirror_map(st, deck)
@@ -311,7 +322,8 @@ def natural_modes(structure, n_modes: int = 10, mass_kind: str = "lumped",
 
     Parameters
     ----------
-    structure : Structure or AssembledSystem
+    structure : Structure, AssembledSystem, MatrixSystem or ModalSystem
+        A modal model's modes are its given ones (the lowest ``n_modes``).
     n_modes : int
         Number of modes (the lowest ones).
     mass_kind : {'lumped', 'consistent'}
@@ -344,11 +356,16 @@ def natural_modes(structure, n_modes: int = 10, mass_kind: str = "lumped",
     """
     if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) or n_modes < 1:
         raise ValueError(f"n_modes must be a positive integer, got {n_modes!r}")
-    system = structure if isinstance(structure, AssembledSystem) else assemble(
-        structure, mass_kind)
+    system = structure if isinstance(structure, (AssembledSystem, MatrixSystem, ModalSystem)
+                                     ) else assemble(structure, mass_kind)
     if n_modes > system.n_dofs:
-        raise ValueError(f"n_modes={n_modes} exceeds the {system.n_dofs} DOFs of the model")
-    lam, V = _solve(system.K, system.M, int(n_modes), sigma)
+        raise ValueError(f"n_modes={n_modes} exceeds the {system.n_dofs} "
+                         f"{'modes' if isinstance(system, ModalSystem) else 'DOFs'} "
+                         f"of the model")
+    if isinstance(system, ModalSystem):
+        lam, V = system.exact_modes(int(n_modes))
+    else:
+        lam, V = _solve(system.K, system.M, int(n_modes), sigma)
     gm = np.einsum("ik,ik->k", V, system.M @ V)
     V = V / np.sqrt(gm)
     # sign convention: the largest component (over all DOFs) positive
@@ -359,6 +376,9 @@ def natural_modes(structure, n_modes: int = 10, mass_kind: str = "lumped",
     omega = np.sqrt(np.clip(lam, 0.0, None))
     share, frac = deck_energy(system, V)
     sym = mirror_symmetry(system, full)
-    other = dominant_group(system, V) if np.any(frac < min_deck_fraction) else None
+    other = None
+    if np.any(frac < min_deck_fraction):
+        other = (dominant_group(system, V) if isinstance(system, AssembledSystem)
+                 else ("other",) * V.shape[1])
     labels = mode_labels(share, sym, frac, other, min_deck_fraction)
     return Modes(system, omega, V, labels, share, frac, sym)

@@ -80,6 +80,7 @@ class FullOrderSolver(Solver):
             sweep; the Dataset holds the critical mode at the two bracketing
             speeds and at the critical point.
         """
+        problem.require_physical(self.name)  # a modal model has no K, M to solve on
         U = prepare_speeds(problem, wind_speeds)
         idx = select_modes(problem, modes)
         if eigensolver not in EIGENSOLVERS:

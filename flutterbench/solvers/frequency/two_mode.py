@@ -25,8 +25,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...aero.conventions import AERO_DOFS
-from ...aero.matrices import deck_tributary
 from ...aero.theodorsen import theodorsen_function
 from ..base import Solver, register
 from ..estimates import estimates, fundamental_pair
@@ -35,12 +33,11 @@ from ..common import ksearch_dataset, prepare_speeds
 
 
 def deck_shapes(problem, j):
-    """(h, alpha) of natural mode j (0-based) at the deck nodes, and the
-    tributary lengths of the deck nodes."""
-    full = np.asarray(problem.system.expand(problem.modes.shapes[:, j]))
-    deck, trib = deck_tributary(problem.system.structure)
-    (ch, sh), (ca, sa) = AERO_DOFS["h"], AERO_DOFS["alpha"]
-    return sh * full[6 * deck + ch], sa * full[6 * deck + ca], trib
+    """(h, alpha) of natural mode j (0-based) at the aerodynamic stations (the
+    deck nodes of a frame), and the stations' tributary lengths."""
+    st = problem.aero.stations
+    x = st.motion(problem.modes.shapes[:, j])
+    return x[:, 0], x[:, 2], st.tributary
 
 
 def coupling_integrals(problem, v, t):

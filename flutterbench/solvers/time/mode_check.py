@@ -137,7 +137,8 @@ class Point:
 
 
 def midspan_node(structure) -> int:
-    """The deck node nearest the middle of the deck (by length along it)."""
+    """The deck node nearest the middle of a frame's deck (by length along it);
+    the checks themselves use :meth:`~flutterbench.aero.Stations.midspan`."""
     deck = np.asarray(structure.deck_nodes, int)
     if len(deck) < 2:
         raise ValueError("the structure needs deck nodes for a time-domain check")
@@ -176,8 +177,10 @@ class ModeCheck:
         self.stride = int(np.ceil((self.n_steps + 1) / settings.max_samples))
         self.n_unresolved = 0
         phi = problem.modes.shapes[:, j]
-        self.node = midspan_node(system.structure)
-        h, a = _dof_row(system, self.node, "h"), _dof_row(system, self.node, "alpha")
+        stations = problem.aero.stations
+        self.station = stations.midspan()
+        self.node = stations.sections.nodes[self.station][0]
+        h, a = stations.row(self.station, "h"), stations.row(self.station, "alpha")
         Mphi = np.asarray(system.M @ phi).ravel()
         self.observe = np.vstack([Mphi, h, a])
         self.x0, self.v0 = self._initial(phi, h, a)
@@ -190,14 +193,11 @@ class ModeCheck:
         self.stop_at = settings.max_growth * q0
 
     def _initial(self, phi, h, a):
-        st = self.problem.system.structure
-        b = st.deck_width / 2
+        b = self.problem.width / 2
         if self.s.initial == "mode":
-            full = np.asarray(self.problem.system.expand(phi)).ravel()
-            deck = np.asarray(st.deck_nodes, int)
-            (ch, sh), (cp, _), (ca, _) = (AERO_DOFS[k] for k in ("h", "p", "alpha"))
-            edge = np.abs(full[6 * deck + ch]) + b * np.abs(full[6 * deck + ca])
-            scale = max(edge.max(), np.abs(full[6 * deck + cp]).max())
+            x = self.problem.aero.stations.motion(phi)          # (h, p, alpha) per station
+            edge = np.abs(x[:, 0]) + b * np.abs(x[:, 2])
+            scale = max(edge.max(), np.abs(x[:, 1]).max())
             return phi * (self.s.amplitude / scale), np.zeros_like(phi)
         # an impulse at mid-span: initial velocity of the deck edge amplitude * w0
         v = np.zeros_like(phi)

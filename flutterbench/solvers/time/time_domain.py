@@ -163,6 +163,7 @@ class TimeDomainSolver(Solver):
             ``critical``, ``above`` the onset; ``highest`` speed without
             flutter) and ``time``.
         """
+        problem.require_physical(self.name)  # a modal model has no K, M to integrate
         settings = Settings(frequency=frequency, steps_per_period=steps_per_period,
                             periods=periods, time_step=time_step, duration=duration,
                             skip_periods=skip_periods, initial=initial, amplitude=amplitude,
