@@ -68,7 +68,7 @@ def _modes(p):
         from .cases import get_case
         from .structure import natural_modes
         case = get_case(args.case)
-        modes = natural_modes(case.structure, args.n_modes, mass_kind=case.mass_kind)
+        modes = natural_modes(case.model(), args.n_modes, mass_kind=case.mass_kind)
         rows = modes.table()
         if args.json:
             out = {"case": case.name, "mass_kind": case.mass_kind,
@@ -80,7 +80,7 @@ def _modes(p):
                 for k, f, lab in rows]}
             print(json.dumps(out))
             return 0
-        print(f"Natural modes of {case.name!r} ({case.structure.description or 'no description'})")
+        print(f"Natural modes of {case.name!r} ({case.model().description or 'no description'})")
         print(f"{'Mode':>4}  {'Frequency (Hz)':>14}  {'Shape':<5}  "
               f"{'vert':>5} {'lat':>5} {'tors':>5} {'long':>5}  {'deck':>5}")
         for (k, f, lab), share, frac in zip(rows, modes.energy_share, modes.deck_fraction):
@@ -104,7 +104,7 @@ def _modes(p):
 
 
 # modules whose import registers further sub-commands
-_COMMAND_MODULES = ("cli_solve",)
+_COMMAND_MODULES = ("cli_solve", "cli_model")
 
 
 def build_parser():

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..aero import AeroelasticModel, get_derivatives
 from ..problem import FlutterProblem, make_damping
-from ..structure import assemble, natural_modes
+from ..structure import ModalSystem, assemble, natural_modes
 from .case import Case
 
 
@@ -48,8 +48,13 @@ def build_problem(case, *, n_modes: int = 10, formulation: str = "lumped",
         case = get_case(case)
     if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) or n_modes < 1:
         raise ValueError(f"n_modes must be a positive integer, got {n_modes!r}")
-    system = assemble(case.structure, case.mass_kind)
-    if n_modes > system.n_dofs - 2:
+    system = case.system if case.system is not None else assemble(case.structure,
+                                                                  case.mass_kind)
+    if isinstance(system, ModalSystem):
+        if n_modes > system.n_dofs:
+            raise ValueError(f"n_modes={n_modes} exceeds the {system.n_dofs} modes of the "
+                             f"modal model")
+    elif n_modes > system.n_dofs - 2:
         raise ValueError(f"n_modes={n_modes} exceeds what the model's "
                          f"{system.n_dofs} DOFs allow")
     modes = natural_modes(system, int(n_modes))

@@ -14,7 +14,9 @@ class Case:
     Parameters
     ----------
     name : str
-    structure : Structure
+    structure : Structure or None
+        A frame of our elements (assembled by :func:`build_problem`); None
+        when ``system`` is given.
     air_density : float, kg/m^3
     derivatives : str or Path
         ``"theodorsen"`` (closed form) or the path of a derivative CSV table.
@@ -26,14 +28,18 @@ class Case:
     assumptions : tuple of str
         Everything that was assumed or reconstructed rather than published.
     mass_kind : {'lumped', 'consistent'}
-        Mass formulation of the structural model.
+        Mass formulation of the structural model (an imported system's own:
+        ``'imported'`` or ``'modal'``).
     derivative_options : dict
         Passed to :func:`flutterbench.aero.get_derivatives` with
         ``derivatives`` (e.g. ``convention``, ``layout``, ``out_of_range``).
+    system : MatrixSystem or ModalSystem, optional
+        An imported model (the ``[model]`` table of a case file) instead of
+        a structure.
     """
 
     name: str
-    structure: Structure
+    structure: Structure | None
     air_density: float = 1.225
     derivatives: str | Path = "theodorsen"
     damping_ratio: float | None = None
@@ -41,17 +47,25 @@ class Case:
     assumptions: tuple = ()
     mass_kind: str = "lumped"
     derivative_options: dict = field(default_factory=dict)
+    system: object = None
 
     def __post_init__(self):
+        if (self.structure is None) == (self.system is None):
+            raise ValueError("a case needs exactly one of structure and system")
         rho = float(self.air_density)
         if not rho > 0:
             raise ValueError(f"air_density must be positive, got {self.air_density!r}")
         if self.damping_ratio is not None and not 0 <= float(self.damping_ratio) < 1:
             raise ValueError(
                 f"damping ratio must be in [0, 1), got {self.damping_ratio!r}")
-        if self.mass_kind not in ("lumped", "consistent"):
+        if self.system is None and self.mass_kind not in ("lumped", "consistent"):
             raise ValueError(
                 f"mass_kind must be 'lumped' or 'consistent', got {self.mass_kind!r}")
+
+    def model(self):
+        """What :func:`~flutterbench.structure.natural_modes` takes: the
+        structure, or the imported system."""
+        return self.structure if self.system is None else self.system
 
     def with_damping(self, ratio: float | None) -> "Case":
         """A copy with another modal damping ratio (None: undamped)."""

@@ -31,7 +31,10 @@ A uniform deck looks like::
     ratio = 0.005
 
 A ``[frame]`` table instead of ``[deck]`` describes any frame of beams,
-trusses, point masses, springs and rigid links (see :mod:`.frame`).
+trusses, point masses, springs and rigid links (see :mod:`.frame`).  A
+``[model]`` table imports a model from another finite-element program (its
+matrices or its modes; ``[deck]`` then holds the deck width and the
+aerodynamic stations, see :mod:`.imported.model`).
 
 Unreadable files, invalid TOML, unknown and missing keys and bad values raise
 :class:`CaseFileError` (a ``ValueError``) naming the file and the key.
@@ -50,7 +53,7 @@ from .frame import build_frame
 
 DEFAULT_EA_FACTOR = 1.0e3  # EA = 1e3 x max(EI)/m^2 when not given (see docs)
 MASS_KINDS = ("lumped", "consistent")
-_TOP = ("name", "description", "mass_kind", "deck", "frame", "aero", "damping")
+_TOP = ("name", "description", "mass_kind", "deck", "frame", "aero", "damping", "model")
 _SECTION = ("EI_vertical", "EI_lateral", "GJ", "mass", "mass_moment")
 
 
@@ -123,6 +126,8 @@ def load_case_file(path) -> Case:
     path = Path(path)
     f = Fields(path)
     data = f.keys(_read(path), "", (), _TOP)
+    if "model" in data:
+        return _imported_case(f, data, path)
     if ("deck" in data) == ("frame" in data):
         raise f.error("a case file needs exactly one of the tables [deck] or [frame]"
                       + (" (missing required key 'deck' or 'frame')" if "deck" not in data
@@ -149,3 +154,43 @@ def load_case_file(path) -> Case:
     return Case(name=name, structure=st, air_density=rho,
                 derivatives=derivatives, damping_ratio=ratio, description=description,
                 assumptions=assumptions, mass_kind=mass_kind, derivative_options=options)
+
+
+def _imported_case(f: Fields, data, path) -> Case:
+    """A case whose model is the ``[model]`` table (see :mod:`.imported.model`)."""
+    from .imported.model import load_model  # noqa: PLC0415 (imported only when used)
+    from .imported.readers import ModelFileError  # noqa: PLC0415
+    if "frame" in data:
+        raise f.error("a case file has either [model] or [frame], not both")
+    if "mass_kind" in data:
+        raise f.error("mass_kind applies to [deck] and [frame] models; an imported [model] "
+                      "brings its own mass matrix")
+    name = f.string(data, "name", "", default=path.stem)
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise f.error(f"description must be a string, got {description!r}")
+    try:
+        system = load_model(f, data["model"], data.get("deck"), path.parent, name,
+                            description)
+    except ModelFileError as exc:
+        raise CaseFileError(f"{path}: [model]: {exc}") from None
+    rho, ratio, derivatives, options = _wind_and_damping(f, data, path)
+    kind = "modal data" if not system.physical else "matrices"
+    return Case(name=name, structure=None, system=system, air_density=rho,
+                derivatives=derivatives, damping_ratio=ratio, description=description,
+                assumptions=(f"imported model ({kind}): {data['model'].get('format')}",),
+                mass_kind=system.mass_kind, derivative_options=options)
+
+
+def _wind_and_damping(f: Fields, data, path):
+    """Air density, damping ratio (or None), derivative spec and its options."""
+    aero = f.keys(data.get("aero", {}), "aero", (), _AERO)
+    rho = f.number(aero, "air_density", "aero", default=1.225)
+    ratio = None
+    if "damping" in data:
+        damping = f.keys(data["damping"], "damping", ("ratio",))
+        ratio = f.number(damping, "ratio", "damping", "non-negative")
+        if not ratio < 1:
+            raise f.error(f"[damping] ratio must be in [0, 1), got {ratio!r}")
+    derivatives, options = _derivatives(f, aero, path)
+    return rho, ratio, derivatives, options

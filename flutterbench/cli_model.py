@@ -1,0 +1,29 @@
+"""``flutterbench export``: write a case's model as files that import back.
+
+(``flutterbench modes FILE`` reads an imported ``[model]`` through the case
+loader like any other case file.)
+"""
+from __future__ import annotations
+
+from .cli import _positive_int, command
+
+
+@command("export", "write a case's matrices or natural modes, DOF map, stations and a "
+                   "case.toml that imports them")
+def _export(p):
+    p.add_argument("case", help="built-in case name or path of a TOML case file")
+    p.add_argument("--format", choices=("matrix-market", "modal"), default="matrix-market",
+                   help="matrices (Matrix Market) or natural modes at the stations (CSV)")
+    p.add_argument("-o", "--output", required=True, metavar="DIR",
+                   help="folder to write (created if needed)")
+    p.add_argument("-n", "--n-modes", type=_positive_int, default=10,
+                   help="natural modes written by --format modal (default 10)")
+
+    def run(args):
+        from .cases import get_case
+        from .cases.imported.export import export_case
+        path = export_case(get_case(args.case), args.output, args.format, args.n_modes)
+        print(f"wrote {args.format} export of {args.case!r} to {path.parent}/; import it "
+              f"with: flutterbench modes {path}")
+        return 0
+    return run
