@@ -102,8 +102,13 @@ def _solve(p):
                                  f"got {args.damping_modes!r}") from None
         n_nat = max(10, modes if isinstance(modes, int) else max(modes or (0,)),
                     max(damping_modes or (0,)))
+        from .cases import get_case
+        case = get_case(args.case)
+        if getattr(case.system, "physical", True) is False:  # a modal model: its own modes
+            n_nat = min(n_nat, max(case.system.n_dofs,
+                                   modes if isinstance(modes, int) else max(modes or (0,))))
         problem = build_problem(
-            args.case, n_modes=n_nat, formulation=args.formulation,
+            case, n_modes=n_nat, formulation=args.formulation,
             derivatives=args.derivatives, damping_ratio=damping,
             damping_fit=args.damping_fit, damping_form=args.damping_form,
             damping_modes=damping_modes)
@@ -112,6 +117,9 @@ def _solve(p):
             opts["wind_speeds"] = parse_speeds(args.speeds)
         if modes is not None:
             opts["modes"] = modes
+        elif not problem.physical and solver.name == "multimode":
+            opts["modes"] = min(10, problem.modes.n_modes)   # a modal model may have fewer
+
         if args.critical_only:
             opts["critical_only"] = True
         if "progress" in solver.option_names():

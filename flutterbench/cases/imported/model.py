@@ -122,6 +122,10 @@ def _matrices(f, model, fmt, base):
         K, M, dn, dc = rd.abaqus_matrices(kp, mp)
         return K, M, dn, dc, None, f"{kp}, {mp}"
     K, M = rd.read_matrix(kp, fmt), rd.read_matrix(mp, fmt)
+    for what, A, p in (("stiffness", K, kp), ("mass", M, mp)):
+        if A.shape[0] != A.shape[1]:
+            raise rd.ModelFileError(f"{p}: the {what} matrix is not square ({A.shape[0]} x "
+                                    f"{A.shape[1]})")
     dp = _path(f, model, "dofs", base)
     dn, dc = rd.read_dof_map(dp)
     for what, A, p in (("stiffness", K, kp), ("mass", M, mp)):
