@@ -11,6 +11,7 @@ conversion factor, an onset read off the sweep grid.
 If a refactoring renames a patched function, the break no longer breaks
 anything and its test fails: move the break to the new function.
 """
+import dataclasses
 import sys
 import warnings
 
@@ -20,6 +21,7 @@ import scipy.sparse as sp
 
 import property_checks as pc
 from flutterbench.aero import conventions, derivatives as aero_derivatives, matrices
+from flutterbench.aero import stations as aero_stations
 from flutterbench.cases.case1 import (EA, EI_LATERAL, EI_VERTICAL, GJ, MASS, MASS_MOMENT, SPAN,
                                       WIDTH)
 from flutterbench import problem as problem_mod
@@ -27,7 +29,7 @@ from flutterbench import solve
 from flutterbench.cases import build_problem
 from flutterbench.solvers import FlutterProblem
 from flutterbench.solvers.frequency import ksearch, modal, physical, tracking, two_mode
-from flutterbench.structure import AssembledSystem, assemble
+from flutterbench.structure import assemble
 from strategies import DeckSpec, PerturbedTheodorsen
 
 #: the paper's case 1 as a deck spec (simply supported, undamped, Theodorsen)
@@ -194,12 +196,12 @@ def test_refinement_catches_dropped_coupling_integral(monkeypatch):
 
 def test_refinement_catches_double_tributary_length(monkeypatch):
     """Lumped aerodynamic forces on twice each deck node's tributary length."""
-    orig = matrices._deck_geometry
+    orig = aero_stations.deck_geometry     # the deck geometry behind the stations
 
     def broken(structure):
         deck, seg = orig(structure)
         return deck, 2 * seg
-    monkeypatch.setattr(matrices, "_deck_geometry", broken)
+    monkeypatch.setattr(aero_stations, "deck_geometry", broken)
     assert_caught(pc.check_refinement, SPEC)
 
 
@@ -234,23 +236,29 @@ def test_renumbering_control():
 def test_renumbering_catches_node_number_indexing(monkeypatch):
     """Lumped aerodynamic tributary lengths assigned to the deck nodes in
     node-number order instead of deck order."""
-    orig = matrices._deck_geometry
+    orig = aero_stations.deck_geometry     # the deck geometry behind the stations
 
     def broken(structure):
         deck, seg = orig(structure)
         return np.sort(deck), seg
-    monkeypatch.setattr(matrices, "_deck_geometry", broken)
+    monkeypatch.setattr(aero_stations, "deck_geometry", broken)
     renumbering(None, DOFS)                       # DOF order alone: unaffected
     assert_caught(renumbering, NODES, None)
 
 
 def test_renumbering_catches_dof_order_assumption(monkeypatch):
-    """Aerodynamic matrices reduced by picking rows and columns of the
-    sorted independent DOFs (right only if T is a sorted selection)."""
-    def broken(self, A_full):
-        idx = np.sort(self.dofs)
-        return sp.csr_matrix(A_full)[idx][:, idx].tocsr()
-    monkeypatch.setattr(AssembledSystem, "reduce", broken)
+    """The stations' map T built by picking columns of the sorted independent
+    DOFs (right only if the constraint transform is a sorted selection)."""
+    orig = aero_stations.frame_sections
+
+    def broken(system, deck, tributary, symmetry=None):
+        good = orig(system, deck, tributary, symmetry)
+        rows = (6 * np.asarray(deck)[:, None] + np.arange(6)).ravel()
+        pos = {d: k for k, d in enumerate(np.sort(system.dofs))}
+        r, c = zip(*[(i, pos[d]) for i, d in enumerate(rows) if d in pos])
+        G = sp.csr_matrix((np.ones(len(r)), (r, c)), shape=good.G.shape)
+        return dataclasses.replace(good, G=G, R=G.T.tocsc())
+    monkeypatch.setattr(aero_stations, "frame_sections", broken)
     renumbering(NODES, None)                      # node numbers alone: unaffected
     assert_caught(renumbering, None, DOFS)
 

@@ -203,6 +203,9 @@ class AeroelasticModel:
         self.air_density = rho
         self.formulation = formulation
         self.width = system.deck_width
+        if self.width is None:
+            raise ValueError(f"the model {getattr(system, 'name', '')!r} has no deck width for "
+                             f"the aerodynamic forces (for a case file: [deck] width)")
         self.stations = stations_of(system)
         if formulation == "lumped":
             T = self.stations.T

@@ -142,15 +142,7 @@ def load_case_file(path) -> Case:
     else:
         assumptions = ()
         st = build_frame(f, data["frame"], name, description)
-    aero = f.keys(data.get("aero", {}), "aero", (), _AERO)
-    rho = f.number(aero, "air_density", "aero", default=1.225)
-    ratio = None
-    if "damping" in data:
-        damping = f.keys(data["damping"], "damping", ("ratio",))
-        ratio = f.number(damping, "ratio", "damping", "non-negative")
-        if not ratio < 1:
-            raise f.error(f"[damping] ratio must be in [0, 1), got {ratio!r}")
-    derivatives, options = _derivatives(f, aero, path)
+    rho, ratio, derivatives, options = _wind_and_damping(f, data, path)
     return Case(name=name, structure=st, air_density=rho,
                 derivatives=derivatives, damping_ratio=ratio, description=description,
                 assumptions=assumptions, mass_kind=mass_kind, derivative_options=options)

@@ -48,7 +48,8 @@ class MatrixSystem:
         Node coordinates in the bridge axes (x along the deck, y lateral, z up).
     deck : DeckSections or None
         The deck's sections (None: the mode labels use the whole model).
-    deck_width : float, m
+    deck_width : float or None, m
+        None: not given (no flutter analysis possible).
     """
 
     K: sp.csr_matrix
@@ -58,7 +59,7 @@ class MatrixSystem:
     node_ids: np.ndarray
     coordinates: np.ndarray | None = None
     deck: DeckSections | None = None
-    deck_width: float = 1.0
+    deck_width: float | None = None
     name: str = "model"
     description: str = ""
     mass_kind: str = "imported"
@@ -135,13 +136,13 @@ class ModalSystem:
         ``phi^T M phi`` of each given shape.
     deck : DeckSections
         Stations; ``deck.G`` (6 n x m) holds the mode shapes at them.
-    deck_width : float, m
+    deck_width : float or None, m
     """
 
     omega: np.ndarray
     generalized_mass: np.ndarray
     deck: DeckSections
-    deck_width: float = 1.0
+    deck_width: float | None = None
     name: str = "model"
     description: str = ""
     mass_kind: str = "modal"

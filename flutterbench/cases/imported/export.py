@@ -77,6 +77,8 @@ def _tail(case, out: Path):
 
 
 def _deck_lines(system, sections):
+    if system.deck_width is None:   # a modal model imported without [deck]
+        return []
     lines = ["", "[deck]", f"width = {_g(system.deck_width)}"]
     if sections.symmetry is not None:
         lines.append(f"symmetry = {_g(sections.symmetry)}")

@@ -154,7 +154,7 @@ def load_model(f, model, deck, base, name, description):
     f.keys(model, "model", ("format",) + required, ("format",) + required + optional)
     if deck is not None:
         f.keys(deck, "deck", (), DECK_KEYS)
-    width = 1.0 if deck is None else f.number(deck, "width", "deck", default=1.0)
+    width = None if deck is None else f.number(deck, "width", "deck")  # required with [deck]
     symmetry = None
     if deck is not None and "symmetry" in deck:
         symmetry = f.number(deck, "symmetry", "deck", minimum=None)
