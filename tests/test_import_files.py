@@ -277,3 +277,14 @@ def test_ansys_reader_errors(tmp_path, capsys):
     assert "not found" in run_error(capsys, ["modes", str(p)])
     p.write_text('mass_kind = "lumped"\n[model]\nformat = "ansys-full"\nfile = "model.full"\n')
     assert "mass_kind applies to" in run_error(capsys, ["modes", str(p)])
+
+
+def test_modal_model_without_deck_width(tmp_path, capsys):
+    assert main(["export", "case1", "--format", "modal", "-n", "4", "-o", str(tmp_path)]) == 0
+    capsys.readouterr()
+    p = tmp_path / "case.toml"
+    text = p.read_text()
+    p.write_text(text[:text.index("[deck]")] + text[text.index("[aero]"):])
+    assert main(["modes", str(p), "-n", "4"]) == 0
+    capsys.readouterr()
+    assert "has no deck width" in run_error(capsys, ["solve", str(p), "--solver", "multimode"])

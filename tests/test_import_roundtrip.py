@@ -85,3 +85,15 @@ def test_reexport_of_an_import(tmp_path):
     b = get_case(tmp_path / "b" / "case.toml").system
     assert (a.K != b.K).nnz == 0 and (a.M != b.M).nnz == 0
     np.testing.assert_array_equal(a.deck.tributary, b.deck.tributary)
+
+
+def test_time_domain_on_an_imported_model(tmp_path):
+    """The time-domain check reads its mid-span motion from the stations: the
+    same result on case 1 and on its import."""
+    assert main(["export", "case1", "-o", str(tmp_path)]) == 0
+    td = get_solver("time-domain")
+    U = np.arange(120.0, 150.0, 10.0)
+    r0 = td.run(build_problem("case1"), wind_speeds=U, modes=[2])
+    r1 = td.run(build_problem(tmp_path / "case.toml"), wind_speeds=U, modes=[2])
+    np.testing.assert_allclose(_crit(r1), _crit(r0), rtol=1e-8)
+    assert r1.attrs["midspan_node"] == r0.attrs["midspan_node"] == 15

@@ -202,11 +202,11 @@ class AeroelasticModel:
         self.derivatives: FlutterDerivatives = get_derivatives(derivatives)
         self.air_density = rho
         self.formulation = formulation
+        self.stations = stations_of(system)
         self.width = system.deck_width
         if self.width is None:
             raise ValueError(f"the model {getattr(system, 'name', '')!r} has no deck width for "
                              f"the aerodynamic forces (for a case file: [deck] width)")
-        self.stations = stations_of(system)
         if formulation == "lumped":
             T = self.stations.T
             self.patterns = {k: (T.T @ v @ T).tocsr() * rho
