@@ -288,3 +288,21 @@ def test_modal_model_without_deck_width(tmp_path, capsys):
     assert main(["modes", str(p), "-n", "4"]) == 0
     capsys.readouterr()
     assert "has no deck width" in run_error(capsys, ["solve", str(p), "--solver", "multimode"])
+
+
+def test_ansys_reader_is_optional(tmp_path, capsys, monkeypatch, export):
+    """Plain use never imports ansys-mapdl-reader; without it an ansys-full
+    case names the extra to install."""
+    import subprocess
+    import sys
+    code = ("import sys, flutterbench.cases as c; "
+            f"c.build_problem({str(export / 'case.toml')!r}, n_modes=2); "
+            "print('ansys' in sys.modules, 'vtk' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.stdout.split() == ["False", "False"], out.stderr
+    from flutterbench.cases.imported import ansys
+    monkeypatch.setattr(ansys, "reader_available", lambda: False)
+    (tmp_path / "m.full").write_bytes(b"\0" * 1000)
+    p = tmp_path / "a.toml"
+    p.write_text('[model]\nformat = "ansys-full"\nfile = "m.full"\n')
+    assert "pip install 'flutterbench[ansys]'" in run_error(capsys, ["modes", str(p)])

@@ -216,52 +216,59 @@ def build_sections(M, dof_index, groups, coordinates, *, rotations, tributary=No
     ref = None if reference is None else np.asarray(reference, float)
     if ref is not None and ref.shape == (3,):
         ref = np.tile(ref, (n, 1))
-    g_rows, g_cols, g_vals, r_rows, r_cols, r_vals = [], [], [], [], [], []
+    g, r = [], []                        # (row, column, value) triplets of G and R^T
     refs = np.zeros((n, 3))
     deck_dofs = []
     for s, nodes in enumerate(groups):
         X = np.array([coordinates[nd] for nd in nodes], float)
         refs[s] = (X[0] if len(nodes) == 1 else X.mean(axis=0)) if ref is None else ref[s]
-        single = len(nodes) == 1 and rotations
-        observed = np.zeros((len(nodes), 6), bool)
-        observed[:, :3] = True
-        if single:
-            observed[:, 3:] = True
-        A, Ainv, determined = section_fit(X, refs[s], observed)
-        missing = [COMPONENTS[c] for c in REQUIRED_COMPONENTS if not determined[c]]
-        if missing:
-            why = ("a single node without rotational DOFs" if len(nodes) == 1 else
-                   "its nodes lie on a line along the deck")
-            raise ValueError(f"{names[s]} (nodes {', '.join(str(v) for v in nodes[:6])}"
-                             f"{', ...' if len(nodes) > 6 else ''}) cannot give the section's "
-                             f"{', '.join(missing)}: {why}; give several nodes of the "
-                             f"cross-section")
-        obs = [(nd, c) for nd, o in zip(nodes, observed) for c in np.flatnonzero(o)]
-        q = np.array([dof_index.get((nd, int(c)), -1) for nd, c in obs])
-        if single and np.array_equal(X[0], refs[s]):
-            Ainv = np.eye(6)  # the node's own DOFs, exactly (no pseudo-inverse round-off)
-        for k in range(6):
-            if not determined[k]:
-                continue
-            keep = (q >= 0) & (Ainv[k] != 0)
-            g_rows += [6 * s + k] * int(keep.sum())
-            g_cols += list(q[keep])
-            g_vals += list(Ainv[k, keep])
-        keep = q >= 0
-        for k in range(6):
-            nz = keep & (A[:, k] != 0)
-            r_rows += list(q[nz])
-            r_cols += [6 * s + k] * int(nz.sum())
-            r_vals += list(A[nz, k])
-        deck_dofs.append(q[keep])
-    G = sp.coo_matrix((g_vals, (g_rows, g_cols)), shape=(6 * n, nq)).tocsr()
-    R = sp.coo_matrix((r_vals, (r_rows, r_cols)), shape=(nq, 6 * n)).tocsc()
+        A, Ainv, determined, observed = _fit_section(X, refs[s], nodes, rotations, names[s])
+        q = np.array([dof_index.get((nd, int(c)), -1)
+                      for nd, o in zip(nodes, observed) for c in np.flatnonzero(o)])
+        Ainv = Ainv * determined[:, None]     # undetermined components (e.g. ry) stay 0
+        g.append(_triplets(Ainv, q, 6 * s))
+        r.append(_triplets(A.T, q, 6 * s))
+        deck_dofs.append(q[q >= 0])
+    G = _assemble(g, (6 * n, nq)).tocsr()
+    R = _assemble(r, (6 * n, nq)).T.tocsc()
     mass = np.asarray((R.T @ (M @ R)).diagonal()).reshape(n, 6)
     positions = refs[:, 0]
     return DeckSections(positions, _tributary(positions, tributary, names), G, R, mass,
                         tuple(tuple(int(v) for v in g) for g in groups),
                         np.unique(np.concatenate(deck_dofs)).astype(int), refs,
                         None if symmetry is None else float(symmetry))
+
+
+def _fit_section(X, ref, nodes, rotations, name):
+    """:func:`section_fit` of one station's nodes, and the observed components;
+    ValueError if uy, uz or rx is not determined."""
+    single = len(nodes) == 1 and rotations
+    observed = np.zeros((len(nodes), 6), bool)
+    observed[:, :3] = True
+    observed[:, 3:] = single
+    A, Ainv, determined = section_fit(X, ref, observed)
+    missing = [COMPONENTS[c] for c in REQUIRED_COMPONENTS if not determined[c]]
+    if missing:
+        why = ("a single node without rotational DOFs" if len(nodes) == 1 else
+               "its nodes lie on a line along the deck")
+        raise ValueError(f"{name} (nodes {', '.join(str(v) for v in nodes[:6])}"
+                         f"{', ...' if len(nodes) > 6 else ''}) cannot give the section's "
+                         f"{', '.join(missing)}: {why}; give several nodes of the "
+                         f"cross-section")
+    if single and np.array_equal(X[0], ref):
+        Ainv = np.eye(6)  # the node's own DOFs, exactly (no pseudo-inverse round-off)
+    return A, Ainv, determined, observed
+
+
+def _triplets(B, q, row0):
+    """Nonzero entries of B (6 x n_obs) on the observations' DOFs q (-1: constrained)."""
+    k, j = np.nonzero(B * (q >= 0)[None, :])
+    return row0 + k, q[j], B[k, j]
+
+
+def _assemble(parts, shape):
+    rows, cols, vals = (np.concatenate(v) for v in zip(*parts))
+    return sp.coo_matrix((vals, (rows, cols)), shape=shape)
 
 
 def _tributary(positions, tributary, names):

@@ -26,7 +26,7 @@ import scipy.sparse as sp
 
 from .readers import ModelFileError, complete_triangle
 
-INSTALL_HINT = "pip install 'flutterbench[ansys]' (ansys-mapdl-reader, about 600 MB with VTK)"
+INSTALL_HINT = "pip install 'flutterbench[ansys]' (ansys-mapdl-reader, about 620 MB with VTK)"
 #: seconds a child reader may take
 TIMEOUT = 600
 
