@@ -127,6 +127,30 @@ def test_complete_modal_basis_reproduces_full_order_flutter_point(problem, full_
     assert np.linalg.norm(residual) < 1e-6 * w**2 * np.linalg.norm(z)
 
 
+def test_modes_with_static_correction_reproduce_full_order_flutter_point(problem, full_order):
+    """Ten natural modes plus the static responses K^-1 T^T to unit station
+    forces (a Ritz basis) give the full-order flutter eigenvalue: the
+    truncation error of multimode on this solid is the missing static
+    correction (measured 4e-10)."""
+    import scipy.linalg as sla
+    import scipy.sparse.linalg as spla
+    from flutterbench.structure.modes import Modes
+    U, w = float(full_order.critical_wind_speed), 2 * np.pi * float(full_order.critical_frequency)
+    K, M = problem.system.K.tocsc(), problem.system.M.tocsc()
+    V = np.hstack([problem.modes.shapes,
+                   spla.splu(K).solve(problem.aero.stations.T.T.toarray())])
+    V = sla.orth(V / np.linalg.norm(V, axis=0).clip(1e-300))     # the clamped station: 0
+    lam, Y = sla.eigh(V.T @ (K @ V), V.T @ (M @ V))
+    Phi = V @ Y
+    n = len(lam)
+    ritz = Modes(problem.system, np.sqrt(lam), Phi, ("ritz",) * n, np.zeros((n, 4)),
+                 np.ones(n), np.full(n, np.nan))
+    np.testing.assert_allclose(ritz.omega[:10], problem.modes.omega, rtol=1e-9)
+    basis = ModalBasis(FlutterProblem(problem.system, ritz, problem.aero, name="ritz"))
+    lam_r = basis.eig_near(U, w, 1j * w, k=1)[0][0]
+    assert abs(lam_r - 1j * w) < 1e-6 * w
+
+
 def test_reader_errors_on_truncated_and_corrupted_full(tmp_path, capsys):
     data = open(examples.fullfile, "rb").read()
     cases = {"truncated_header": data[:100], "truncated": data[:500000],
