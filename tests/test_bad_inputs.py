@@ -104,11 +104,16 @@ def test_check_wind_speeds_rules():
     assert from_base is check_wind_speeds                  # re-exported for old imports
     for bad, frag in (([0.0], "at least two"), ([0.0, np.inf], "finite"),
                       ([0.0, -1.0], "non-negative"), ([0.0, 2.0, 1.0], "strictly increasing"),
-                      ([0.0, 1e5], "above the largest"), (["a", "b"], "numbers"),
+                      ([0.0, 1e9], "above the largest"), (["a", "b"], "numbers"),
                       (np.arange(100_001.0) * 0.01, "at most 100000")):
         with pytest.raises(ValueError, match=frag):
             check_wind_speeds(bad)
     np.testing.assert_array_equal(check_wind_speeds([0, 10.0]), [0.0, 10.0])
+    # a model in other units (an imported FE model in mm) may sweep beyond 1e4 m/s;
+    # a typed range (--speeds) may not
+    np.testing.assert_array_equal(check_wind_speeds([0, 9e4]), [0.0, 9e4])
+    with pytest.raises(ValueError, match="above the largest"):
+        check_wind_speeds([0.0, 1e5], max_speed=1e4)
 
 
 # ------------------------------------------------------------ model size, memory

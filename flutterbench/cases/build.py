@@ -10,7 +10,7 @@ import numpy as np
 from ..aero import AeroelasticModel, get_derivatives
 from ..band import flutter_band
 from ..problem import FlutterProblem, make_damping
-from ..structure import assemble, natural_modes
+from ..structure import ModalSystem, assemble, natural_modes
 from .case import Case
 
 
@@ -68,14 +68,17 @@ def build_problem(case, *, n_modes: int | None = None, formulation: str = "lumpe
         case = case.with_derivatives(spec, **opts)
     # the derivative set first: a bad table is reported before the costly modes
     derivative_set = get_derivatives(case.derivatives, **case.derivative_options)
-    system = assemble(case.structure, case.mass_kind)
+    system = case.system if case.system is not None else assemble(case.structure,
+                                                                  case.mass_kind)
     band = None
     if n_modes is None:
         modes, band = flutter_band(system)
     else:
-        if n_modes > system.n_dofs - 2:
+        limit = system.n_dofs if isinstance(system, ModalSystem) else system.n_dofs - 2
+        if n_modes > limit:
             raise ValueError(f"n_modes={n_modes} exceeds what the model's "
-                             f"{system.n_dofs} DOFs allow")
+                             f"{system.n_dofs} {'modes' if isinstance(system, ModalSystem) else 'DOFs'} "
+                             f"allow")
         modes = natural_modes(system, int(n_modes))
     aero = AeroelasticModel(system, derivative_set, case.air_density, formulation)
     ratio = case.damping_ratio if damping_ratio == "case" else damping_ratio

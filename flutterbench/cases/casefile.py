@@ -31,7 +31,10 @@ A uniform deck looks like::
     ratio = 0.005
 
 A ``[frame]`` table instead of ``[deck]`` describes any frame of beams,
-trusses, point masses, springs and rigid links (see :mod:`.frame`).
+trusses, point masses, springs and rigid links (see :mod:`.frame`).  A
+``[model]`` table imports a model from another finite-element program (its
+matrices or its modes; ``[deck]`` then holds the deck width and the
+aerodynamic stations, see :mod:`.imported.model`).
 
 Unreadable files, invalid TOML, unknown and missing keys and bad values raise
 :class:`CaseFileError` (a ``ValueError``) naming the file and the key: also
@@ -66,7 +69,7 @@ LONG_SPAN = 1.0e4
 #: Radius of gyration of a deck section over its width, sqrt(I_m / m) / B,
 #: outside which a case file warns (bridge decks: about 0.2-0.5).
 GYRATION_RANGE = (0.05, 2.0)
-_TOP = ("name", "description", "mass_kind", "deck", "frame", "aero", "damping")
+_TOP = ("name", "description", "mass_kind", "deck", "frame", "aero", "damping", "model")
 _SECTION = ("EI_vertical", "EI_lateral", "GJ", "mass", "mass_moment")
 
 
@@ -182,6 +185,8 @@ def load_case_file(path) -> Case:
     path = Path(path)
     f = Fields(path)
     data = f.keys(_read(path), "", (), _TOP)
+    if "model" in data:
+        return _imported_case(f, data, path)
     if ("deck" in data) == ("frame" in data):
         raise f.error("a case file needs exactly one of the tables [deck] or [frame]"
                       + (" (missing required key 'deck' or 'frame')" if "deck" not in data
@@ -196,6 +201,40 @@ def load_case_file(path) -> Case:
     else:
         assumptions = ()
         st = build_frame(f, data["frame"], name, description)
+    rho, ratio, derivatives, options = _wind_and_damping(f, data, path)
+    return Case(name=name, structure=st, air_density=rho,
+                derivatives=derivatives, damping_ratio=ratio, description=description,
+                assumptions=assumptions, mass_kind=mass_kind, derivative_options=options)
+
+
+def _imported_case(f: Fields, data, path) -> Case:
+    """A case whose model is the ``[model]`` table (see :mod:`.imported.model`)."""
+    from .imported.model import load_model  # noqa: PLC0415 (imported only when used)
+    from .imported.readers import ModelFileError  # noqa: PLC0415
+    if "frame" in data:
+        raise f.error("a case file has either [model] or [frame], not both")
+    if "mass_kind" in data:
+        raise f.error("mass_kind applies to [deck] and [frame] models; an imported [model] "
+                      "brings its own mass matrix")
+    name = f.string(data, "name", "", default=path.stem)
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise f.error(f"description must be a string, got {description!r}")
+    try:
+        system = load_model(f, data["model"], data.get("deck"), path.parent, name,
+                            description)
+    except ModelFileError as exc:
+        raise CaseFileError(f"{path}: [model]: {exc}") from None
+    rho, ratio, derivatives, options = _wind_and_damping(f, data, path)
+    kind = "modal data" if not system.physical else "matrices"
+    return Case(name=name, structure=None, system=system, air_density=rho,
+                derivatives=derivatives, damping_ratio=ratio, description=description,
+                assumptions=(f"imported model ({kind}): {data['model'].get('format')}",),
+                mass_kind=system.mass_kind, derivative_options=options)
+
+
+def _wind_and_damping(f: Fields, data, path):
+    """Air density, damping ratio (or None), derivative spec and its options."""
     aero = f.keys(data.get("aero", {}), "aero", (), _AERO)
     rho = _air_density(f, aero)
     ratio = None
@@ -205,6 +244,4 @@ def load_case_file(path) -> Case:
         if not ratio < 1:
             raise f.error(f"[damping] ratio must be in [0, 1), got {ratio!r}")
     derivatives, options = _derivatives(f, aero, path)
-    return Case(name=name, structure=st, air_density=rho,
-                derivatives=derivatives, damping_ratio=ratio, description=description,
-                assumptions=assumptions, mass_kind=mass_kind, derivative_options=options)
+    return rho, ratio, derivatives, options

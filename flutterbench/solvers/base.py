@@ -302,10 +302,8 @@ class Solver:
                                 f"valid options: {', '.join(self.option_names())}")
         common = {k: options.get(k, v) for k, v in COMMON_OPTIONS.items()}
         mine = {k: options.get(k, v) for k, v in own.items()}
-        if self.basis == "physical" and not getattr(problem, "physical", True):
-            raise ValueError(f"solver {self.name!r} needs the model's stiffness and mass "
-                             f"matrices; this problem has modal data only (use multimode "
-                             f"or two-mode)")
+        if self.basis == "physical":
+            problem.require_physical(self.name)     # a modal model has no K, M to solve on
         for k in ("progress", "certify", "critical_only"):
             if not isinstance(common[k], (bool, np.bool_)):
                 raise ValueError(f"{k} must be True or False, got {common[k]!r}")

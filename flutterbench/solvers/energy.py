@@ -21,15 +21,16 @@ def energy_shares(system, Phi=None):
     """``fn(V)``: shares (k, 4) of the deck's kinetic energy in vertical,
     lateral, torsional and longitudinal motion of shapes V (dim, k), given on
     the independent DOFs (``Phi`` None: ``deck_energy`` of ``|x|``) or as
-    modal vectors x = Phi q (the four deck matrices ``Phi_c^T M_cc Phi_c``
-    computed once, then an m x m product per vector; equal to the physical
-    form for a lumped mass matrix)."""
-    if Phi is not None:
+    modal vectors x = Phi q (for a frame model, the four deck matrices
+    ``Phi_c^T M_cc Phi_c`` computed once, then an m x m product per vector;
+    equal to the physical form for a lumped mass matrix)."""
+    if Phi is not None and hasattr(system, "structure"):     # a frame model
         E = deck_energy_matrices(system, Phi)
         return lambda V: modal_energy_shares(E, np.asarray(V).T)
 
     def fn(V):
         V = np.asarray(V)
-        share, _ = deck_energy(system, np.abs(V if V.ndim == 2 else V[:, None]))
+        x = V if Phi is None else Phi @ V
+        share, _ = deck_energy(system, np.abs(x if x.ndim == 2 else x[:, None]))
         return share
     return fn

@@ -4,8 +4,9 @@ A sweep is refused, with a message naming the argument and the rule, when
 it is not a finite, non-negative, strictly increasing sequence of at least
 two speeds, when it is larger than :data:`MAX_SPEEDS` (the message gives the
 count and the memory it would need) or when a speed exceeds
-:data:`MAX_WIND_SPEED` (no bridge deck sees such winds; the usual cause is
-a unit error or a typo).  :func:`speed_range` refuses infinite, NaN and
+:data:`MAX_WIND_SPEED` in a range typed by a user (no bridge deck sees such
+winds; the usual cause is a unit error or a typo; a solver given a sweep
+directly accepts up to :data:`MAX_SWEEP_SPEED`, for models in other units).  :func:`speed_range` refuses infinite, NaN and
 non-positive steps before it allocates anything.
 
 >>> speed_range(0.0, 100.0, 25.0)
@@ -24,13 +25,20 @@ import numpy as np
 from .._memory import format_bytes
 from ..errors import InputTypeError, ModelSizeError
 
-__all__ = ["MAX_SPEEDS", "MAX_WIND_SPEED", "check_wind_speeds", "speed_range"]
+__all__ = ["MAX_SPEEDS", "MAX_SWEEP_SPEED", "MAX_WIND_SPEED", "check_wind_speeds",
+           "speed_range"]
 
 #: Largest number of speeds in one sweep (each costs eigen-solves per mode).
 MAX_SPEEDS = 100_000
-#: Largest wind speed accepted, m/s (about 30 times the speed of sound: far
-#: outside the incompressible aerodynamics of flutter derivatives).
+#: Largest wind speed of a range typed by a user (:func:`speed_range`, the
+#: CLI's ``--speeds``), m/s: about 30 times the speed of sound, far outside
+#: the incompressible aerodynamics of flutter derivatives (a unit error or a
+#: typo).
 MAX_WIND_SPEED = 1.0e4
+#: Largest speed of a sweep given to a solver (:func:`check_wind_speeds`): a
+#: model in other units than SI (e.g. an imported FE model in mm) may need
+#: more than :data:`MAX_WIND_SPEED`; beyond this the arithmetic overflows.
+MAX_SWEEP_SPEED = 1.0e8
 #: Bytes per (speed, mode) of a result Dataset: complex eigenvalue, frequency,
 #: damping ratio, reduced velocity, correlation, iterations, converged flag.
 RESULT_BYTES_PER_POINT = 64
@@ -45,9 +53,10 @@ def _too_many(count: float, what: str) -> ModelSizeError:
                           f"larger step")
 
 
-def check_wind_speeds(wind_speeds, name: str = "wind_speeds") -> np.ndarray:
+def check_wind_speeds(wind_speeds, name: str = "wind_speeds",
+                      max_speed: float = MAX_SWEEP_SPEED) -> np.ndarray:
     """Validate a sweep: finite, non-negative, strictly increasing, 2 to
-    :data:`MAX_SPEEDS` values, none above :data:`MAX_WIND_SPEED`.
+    :data:`MAX_SPEEDS` values, none above ``max_speed``.
 
     Parameters
     ----------
@@ -78,9 +87,9 @@ def check_wind_speeds(wind_speeds, name: str = "wind_speeds") -> np.ndarray:
     if not np.all(np.isfinite(U)) or np.any(U < 0):
         bad = U[~(np.isfinite(U) & (U >= 0))][0]
         raise ValueError(f"{name} must be finite and non-negative, got {bad!r}")
-    if U.max() > MAX_WIND_SPEED:
+    if U.max() > max_speed:
         raise ValueError(f"{name}: {U.max():g} m/s is above the largest wind speed accepted, "
-                         f"{MAX_WIND_SPEED:g} m/s (check the units: speeds are in m/s)")
+                         f"{max_speed:g} m/s (check the units: speeds are in m/s)")
     if np.any(np.diff(U) <= 0):
         k = int(np.flatnonzero(np.diff(U) <= 0)[0])
         raise ValueError(f"{name} must be strictly increasing, but {U[k + 1]!r} follows "

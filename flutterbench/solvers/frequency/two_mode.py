@@ -39,9 +39,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...aero.conventions import AERO_DOFS, DERIVATIVE_NAMES
+from ...aero.conventions import DERIVATIVE_NAMES
 from ...aero.derivatives import TheodorsenDerivatives
-from ...aero.matrices import deck_tributary
 from ...aero.theodorsen import theodorsen_function
 from ..base import choice, number
 from ..estimates import estimates
@@ -52,12 +51,11 @@ from .ksearch import ReducedModel
 
 
 def deck_shapes(problem, j):
-    """(h, alpha) of natural mode j (0-based) at the deck nodes, and the
-    tributary lengths of the deck nodes."""
-    full = np.asarray(problem.system.expand(problem.modes.shapes[:, j]))
-    deck, trib = deck_tributary(problem.system.structure)
-    (ch, sh), (ca, sa) = AERO_DOFS["h"], AERO_DOFS["alpha"]
-    return sh * full[6 * deck + ch], sa * full[6 * deck + ca], trib
+    """(h, alpha) of natural mode j (0-based) at the aerodynamic stations (the
+    deck nodes of a frame), and the stations' tributary lengths."""
+    st = problem.aero.stations
+    x = st.motion(problem.modes.shapes[:, j])
+    return x[:, 0], x[:, 2], st.tributary
 
 
 def coupling_integrals(problem, v, t):
