@@ -104,7 +104,7 @@ def _modes(p):
 
 
 # modules whose import registers further sub-commands
-_COMMAND_MODULES = ("cli_solve",)
+_COMMAND_MODULES = ("cli_solve", "cli_study")
 
 
 def build_parser():

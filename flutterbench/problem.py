@@ -11,7 +11,7 @@ case into a problem.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -136,6 +136,108 @@ class FlutterProblem:
             out["damping_mode_ratios"] = ",".join(
                 f"{z:.6g}" for z in self.damping.modal_ratios(self.modes.omega))
         return out
+
+    # ---- transformations: new problems, exact, without a new eigen-solve ----
+
+    def _noted(self, note: str, **changes) -> "FlutterProblem":
+        """A copy with ``changes``, the note added to the assumptions and the
+        variant recorded in ``options``."""
+        opts = dict(self.options)
+        opts.update(changes.pop("options", {}))
+        return replace(self, assumptions=tuple(self.assumptions) + (note,), options=opts,
+                       **changes)
+
+    def _refit_damping(self, modes):
+        d = self.damping
+        return None if d is None else make_damping(modes, d.ratio, d.fit, d.form, d.fit_modes)
+
+    def scaled(self, stiffness: float = 1.0, mass: float = 1.0) -> "FlutterProblem":
+        """The problem with ``K`` multiplied by ``stiffness`` and ``M`` by ``mass``.
+
+        Every stiffness (elastic and geometric) and every mass scale
+        together, so the modes follow exactly, with no new eigen-solve:
+        ``omega -> omega sqrt(stiffness / mass)``, mass-normalised shapes
+        ``-> shapes / sqrt(mass)``; labels and energy shares are unchanged.
+        The mechanical damping keeps its modal ratio (Rayleigh coefficients
+        re-fitted on the scaled modes, as a rebuilt model would have them).
+
+        Parameters
+        ----------
+        stiffness, mass : float, > 0
+            Factors (1: unchanged).
+
+        Examples
+        --------
+        >>> from flutterbench.cases import build_problem
+        >>> p = build_problem("case1", n_modes=2)
+        >>> q = p.scaled(stiffness=4.0)
+        >>> bool(abs(q.modes.frequencies[0] / p.modes.frequencies[0] - 2.0) < 1e-12)
+        True
+        """
+        s, m = _factor("stiffness", stiffness), _factor("mass", mass)
+        if s == 1.0 and m == 1.0:
+            return self
+        system = replace(self.system, K=(self.system.K * s).tocsr(),
+                         M=(self.system.M * m).tocsr())
+        modes = replace(self.modes, system=system,
+                        omega=self.modes.omega * np.sqrt(s / m),
+                        shapes=self.modes.shapes / np.sqrt(m))
+        aero = AeroelasticModel(system, self.aero.derivatives, self.aero.air_density,
+                                self.aero.formulation)
+        out = replace(self, system=system, modes=modes, aero=aero)
+        out = replace(out, damping=out._refit_damping(modes))
+        scales = {"stiffness_scale": s * self.options.get("stiffness_scale", 1.0),
+                  "mass_scale": m * self.options.get("mass_scale", 1.0)}
+        return out._noted(f"stiffness x {s:.10g}, mass x {m:.10g} (every stiffness and "
+                          f"mass of the model scaled)", options=scales)
+
+    def with_air_density(self, air_density: float) -> "FlutterProblem":
+        """The problem with another air density (kg/m^3), same derivatives."""
+        rho = _factor("air_density", air_density)
+        if rho == self.aero.air_density:
+            return self
+        aero = AeroelasticModel(self.system, self.aero.derivatives, rho, self.aero.formulation)
+        return replace(self, aero=aero, options={**self.options, "air_density": rho})
+
+    def with_derivatives(self, derivatives, source: str | None = None) -> "FlutterProblem":
+        """The problem with another flutter-derivative set (a set, name or path).
+
+        ``source`` is what results record as the derivatives' origin
+        (default: the set's name).
+        """
+        aero = AeroelasticModel(self.system, derivatives, self.aero.air_density,
+                                self.aero.formulation)
+        return replace(self, aero=aero,
+                       derivatives_source=str(source or getattr(aero.derivatives, "name",
+                                                                 "derivatives")))
+
+    def with_damping(self, ratio, fit: str | None = None, form: str | None = None,
+                     modes=None) -> "FlutterProblem":
+        """The problem with Rayleigh damping of modal ratio ``ratio`` (None: undamped).
+
+        ``fit``, ``form`` and ``modes`` (1-based fitted modes) default to the
+        problem's current damping settings, else least-squares Rayleigh over
+        all natural modes -- what :func:`flutterbench.cases.build_problem`
+        does with ``damping_ratio=ratio``.
+        """
+        if ratio is None:
+            return replace(self, damping=None)
+        d = self.damping
+        fit = fit or (d.fit if d else "least-squares")
+        form = form or (d.form if d else "rayleigh")
+        if modes is None and d is not None and fit == d.fit:
+            modes = d.fit_modes
+        return replace(self, damping=make_damping(self.modes, float(ratio), fit, form, modes))
+
+
+def _factor(name, value) -> float:
+    """A positive finite float, or ValueError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a number, got {value!r}")
+    v = float(value)
+    if not (np.isfinite(v) and v > 0):
+        raise ValueError(f"{name} must be positive and finite, got {value!r}")
+    return v
 
 
 def make_damping(modes: Modes, ratio: float, fit: str = "least-squares",

@@ -6,6 +6,7 @@ from .derivatives import (FlutterDerivatives, TheodorsenDerivatives, get_derivat
                           reduced_velocity_to_K)
 from .matrices import AeroelasticModel
 from .merged import MergedDerivatives
+from .scaled import ScaledDerivatives
 from .tables import (DerivativeTableError, TabulatedDerivatives, load_derivative_table,
                      write_derivative_table)
 from .theodorsen import theodorsen_function
@@ -14,4 +15,5 @@ __all__ = ["AERO_DOFS", "CONVENTIONS", "DERIVATIVE_NAMES", "Convention", "conver
            "get_convention", "FlutterDerivatives", "TheodorsenDerivatives",
            "get_derivatives", "reduced_velocity_to_K", "AeroelasticModel",
            "theodorsen_function", "DerivativeTableError", "TabulatedDerivatives",
-           "load_derivative_table", "write_derivative_table", "MergedDerivatives"]
+           "load_derivative_table", "write_derivative_table", "MergedDerivatives",
+           "ScaledDerivatives"]

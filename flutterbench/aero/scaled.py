@@ -1,0 +1,90 @@
+"""A derivative set with chosen derivatives multiplied by constant factors.
+
+Studies perturb measured derivatives (a grid of ``derivative_scale.A2``
+values, or Monte Carlo factors): :class:`ScaledDerivatives` returns
+``factor_j * d_j(K)`` for the named derivatives and the base set's values
+for all others, at every reduced frequency.  The base set keeps its own
+range and out-of-range policy (a table still clamps or warns).
+
+>>> s = ScaledDerivatives("theodorsen", {"A2": 1.1, "h1": 0.5})
+>>> s.factors
+{'H1': 0.5, 'A2': 1.1}
+>>> d, th = s.as_dict(1.0), TheodorsenDerivatives().as_dict(1.0)
+>>> bool(d["A2"] == 1.1 * th["A2"]), bool(d["H1"] == 0.5 * th["H1"]), bool(d["H2"] == th["H2"])
+(True, True, True)
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .conventions import DERIVATIVE_NAMES
+from .derivatives import FlutterDerivatives, TheodorsenDerivatives, get_derivatives  # noqa: F401
+
+__all__ = ["ScaledDerivatives", "derivative_name"]
+
+
+def derivative_name(name) -> str:
+    """Canonical derivative name (``'a2*'`` -> ``'A2'``).
+
+    Raises
+    ------
+    ValueError
+        Not one of H1-H6, A1-A6, P1-P6.
+    """
+    key = str(name).strip().upper().rstrip("*")
+    if key not in DERIVATIVE_NAMES:
+        raise ValueError(f"unknown flutter derivative {name!r}; valid: "
+                         f"{', '.join(DERIVATIVE_NAMES)}")
+    return key
+
+
+class ScaledDerivatives(FlutterDerivatives):
+    """``base`` with derivative ``name`` multiplied by ``factors[name]``.
+
+    Parameters
+    ----------
+    base : FlutterDerivatives, str or Path
+        The set to scale (``'theodorsen'``, a table path, any set).
+    factors : mapping of str to float
+        Derivative name (H1-H6, A1-A6, P1-P6; any case, a trailing ``*``
+        allowed) -> finite factor (1: unchanged, 0: switched off).
+    """
+
+    def __init__(self, base, factors):
+        self.base = get_derivatives(base)
+        super().__init__(self.base.convention)
+        out = {}
+        for k, v in dict(factors).items():
+            name = derivative_name(k)
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
+                raise TypeError(f"factor of {name} must be a number, got {v!r}")
+            if not np.isfinite(v):
+                raise ValueError(f"factor of {name} must be finite, got {v!r}")
+            out[name] = float(v)
+        self.factors = {n: out[n] for n in DERIVATIVE_NAMES if n in out}
+        self._scale = np.array([self.factors.get(n, 1.0) for n in DERIVATIVE_NAMES])
+        desc = ", ".join(f"{k} x {v:.10g}" for k, v in self.factors.items())
+        self.name = f"{self.base.name} ({desc})" if desc else self.base.name
+        self.source = f"{self.base.source}; scaled: {desc or 'none'}"
+
+    @property
+    def reduced_velocity_range(self):
+        return self.base.reduced_velocity_range
+
+    def nonzero(self) -> tuple:
+        """Names nonzero in the base set (when it tells) and not scaled to zero."""
+        nz = getattr(self.base, "nonzero", None)
+        names = nz() if callable(nz) else DERIVATIVE_NAMES
+        return tuple(n for n in names if self.factors.get(n, 1.0) != 0.0)
+
+    def __call__(self, K):
+        """Canonical derivatives at K, shape (18,) + K.shape (the base set's
+        checks and out-of-range policy apply)."""
+        d = np.asarray(self.base(K), dtype=float)
+        return d * self._scale.reshape((18,) + (1,) * (d.ndim - 1))
+
+    def _canonical(self, K):
+        return self(K)
+
+    def __repr__(self):
+        return f"<ScaledDerivatives {self.factors} of {self.base!r}>"

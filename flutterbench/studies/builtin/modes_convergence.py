@@ -1,0 +1,129 @@
+"""Figures and tables of the ``modes-convergence`` study.
+
+For each case, the relative error of multimode's critical wind speed with an
+``m``-mode basis against the full-order critical speed,
+``e(m) = (U_mm(m) - U_fo) / U_fo``, and the number of modes multimode needs:
+the smallest ``m`` of the grid from which on every basis finds flutter within
+``tol`` (default 1 %) of full-order.  A basis that finds no flutter in the
+range, or the flutter of another mode, shows as such.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+TOL = 0.01
+
+
+def convergence_rows(ds) -> list:
+    """One dict per (case, modes): multimode and full-order values and the error."""
+    rows = []
+    for case in ds["case"].values:
+        fo = ds.sel(solver="full-order", case=case).isel(modes=0)
+        ufo = float(fo["critical_wind_speed"])
+        for m in ds["modes"].values:
+            mm = ds.sel(solver="multimode", case=case, modes=m)
+            u = float(mm["critical_wind_speed"])
+            rows.append({"case": str(case), "modes": int(m), "multimode_m_s": u,
+                         "multimode_mode": int(mm["critical_mode"]),
+                         "multimode_status": str(mm["status"].item()),
+                         "full_order_m_s": ufo, "full_order_mode": int(fo["critical_mode"]),
+                         "relative_error": (u - ufo) / ufo if np.isfinite(u + ufo) else np.nan})
+    return rows
+
+
+def modes_needed(rows, case, tol=TOL):
+    """Smallest m from which on every basis of the grid is within ``tol``
+    (None if even the largest is not)."""
+    r = sorted((x for x in rows if x["case"] == case), key=lambda x: x["modes"])
+    need = None
+    for x in reversed(r):
+        if np.isfinite(x["relative_error"]) and abs(x["relative_error"]) < tol:
+            need = x["modes"]
+        else:
+            break
+    return need
+
+
+def figure(ds, tol=TOL):
+    """Two panels: U_mm / U_fo and |error| against the number of modes."""
+    from matplotlib.figure import Figure
+    rows = convergence_rows(ds)
+    cases = [str(c) for c in ds["case"].values]
+    fig = Figure(figsize=(11, 4.6), layout="constrained")
+    ax1, ax2 = fig.subplots(1, 2)
+    colors = dict(zip(cases, ("C0", "C1", "C2", "C3", "C4", "C5")))
+    for case in cases:
+        r = [x for x in rows if x["case"] == case]
+        m = np.array([x["modes"] for x in r])
+        ratio = np.array([x["multimode_m_s"] / x["full_order_m_s"] for x in r])
+        err = np.abs([x["relative_error"] for x in r])
+        ufo, mode = r[0]["full_order_m_s"], r[0]["full_order_mode"]
+        lab = f"{case} (full-order {ufo:.1f} m/s, mode {mode})"
+        ax1.plot(m, ratio, "o-", ms=3, color=colors[case], label=lab)
+        k = cases.index(case)
+        ax2.semilogy(m, np.where(err > 0, err, 1e-16), "o-", ms=3, color=colors[case],
+                     label=case)
+        miss = ~np.isfinite(ratio)
+        if miss.any():
+            ax1.plot(m[miss], np.full(miss.sum(), 0.5 + 0.04 * k), "x", color=colors[case],
+                     ms=7)
+            ax2.plot(m[miss], np.full(miss.sum(), 1.5 * 1.4 ** k), "x", color=colors[case],
+                     ms=7)
+        wrong = np.array([x["multimode_mode"] != mode and np.isfinite(x["multimode_m_s"])
+                          for x in r])
+        if wrong.any():
+            ax1.plot(m[wrong], ratio[wrong], "s", mfc="none", color=colors[case], ms=8)
+        need = modes_needed(rows, case, tol)
+        if need is not None:
+            ax2.axvline(need, color=colors[case], ls=":", lw=1)
+            ax2.annotate(f"{case}: {need} modes", (need, tol), xytext=(3, -12 - 12 * k),
+                         textcoords="offset points", color=colors[case], fontsize=8)
+        if case == "humen" and need is not None:
+            ax1.axvline(mode, color=colors[case], ls="--", lw=0.8)
+            ax1.annotate(f"humen flutters in natural mode {mode}:\nmultimode needs "
+                         f">= {need} modes", (mode, 1.0), xytext=(6, 30),
+                         textcoords="offset points", color=colors[case], fontsize=8)
+    ax1.axhline(1.0, color="0.5", lw=0.7)
+    ax1.set_xlabel("modes in the multimode basis m")
+    ax1.set_ylabel("U_cr multimode / U_cr full-order")
+    ax1.set_title("critical wind speed (x: no flutter found; square: another mode)",
+                  fontsize=9)
+    ax1.legend(fontsize=8)
+    ax1.grid(alpha=0.3)
+    ax2.axhline(tol, color="k", lw=0.7, ls="--")
+    ax2.set_xlabel("modes in the multimode basis m")
+    ax2.set_ylabel("|U_mm - U_fo| / U_fo")
+    ax2.set_title(f"relative error (x: no flutter found; dotted: modes needed for "
+                  f"< {tol:.0%})", fontsize=9)
+    ax2.legend(fontsize=8)
+    ax2.grid(alpha=0.3, which="both")
+    fig.suptitle("How many modes does multimode need? (flutterbench study "
+                 f"{ds.attrs.get('study_name', 'modes-convergence')})")
+    return fig
+
+
+def write_outputs(ds, out_dir, stem, tol=TOL) -> list:
+    """Write ``STEM.png`` (the figure) and ``STEM.csv`` (the table); return the paths."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = convergence_rows(ds)
+    png, csv = out / f"{stem}.png", out / f"{stem}.csv"
+    figure(ds, tol).savefig(png, dpi=130)
+    keys = list(rows[0])
+    lines = [",".join(keys)] + [",".join(f"{r[k]:.10g}" if isinstance(r[k], float) else
+                                         str(r[k]) for k in keys) for r in rows]
+    csv.write_text("\n".join(lines) + "\n")
+    return [png, csv]
+
+
+def summary(ds, tol=TOL) -> dict:
+    """Case -> (full-order U_cr, mode, modes needed for ``tol``)."""
+    rows = convergence_rows(ds)
+    return {str(c): {"full_order_m_s": next(r["full_order_m_s"] for r in rows
+                                            if r["case"] == c),
+                     "full_order_mode": next(r["full_order_mode"] for r in rows
+                                             if r["case"] == c),
+                     "modes_needed": modes_needed(rows, str(c), tol)}
+            for c in ds["case"].values}

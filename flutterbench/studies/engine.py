@@ -1,0 +1,237 @@
+"""Running a study on Dask: a local cluster or an existing scheduler.
+
+By default :func:`run_study` starts a :class:`distributed.LocalCluster` with
+one single-threaded worker process per core (Dask's nanny sets
+``OMP_NUM_THREADS=1`` and friends, and every solver runs with one BLAS
+thread).  ``scheduler='tcp://host:port'`` uses an existing cluster instead
+(``dask scheduler`` and ``dask worker`` started by hand, dask-jobqueue on an
+HPC scheduler, dask-kubernetes...); flutterbench must be importable on its
+workers, and case files readable at the same path.
+
+Tasks are submitted through :class:`distributed.as_completed` with a bounded
+window (a few tasks per worker thread in flight), so a study of millions of
+points never floods the scheduler; every result is checkpointed (see
+:mod:`.checkpoint`) at most ``checkpoint_interval`` seconds after it arrives,
+and at once on Ctrl-C or SIGTERM.
+"""
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import signal
+import threading
+import time
+import uuid
+
+import numpy as np
+
+from .checkpoint import Checkpoint, atomic_write
+from .dataset import assemble
+from .points import n_points, tasks
+from .spec import StudySpec
+from .worker import FAILED, solve_point
+
+log = logging.getLogger(__name__)
+
+
+def cpu_count() -> int:
+    """Cores this process may use."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+@contextlib.contextmanager
+def dask_client(scheduler: str | None = None, workers: int | None = None,
+                timeout: float = 60.0):
+    """``(client, description)`` of a local cluster or of an existing scheduler.
+
+    Parameters
+    ----------
+    scheduler : str, optional
+        Address of a running scheduler (``tcp://host:port``).
+    workers : int, optional
+        Worker processes of the local cluster (default: one per core).
+    timeout : float, s
+        How long to wait for the scheduler and its first worker.
+    """
+    from distributed import Client, LocalCluster
+    if scheduler is not None:
+        if workers is not None:
+            raise ValueError("workers: the number of workers applies to the local cluster "
+                             "only (an existing scheduler has its own)")
+        try:
+            client = Client(scheduler, timeout=timeout)
+        except OSError as exc:
+            raise ValueError(f"cannot connect to the Dask scheduler at {scheduler!r}: "
+                             f"{exc}") from None
+        try:
+            client.wait_for_workers(1, timeout=timeout)
+            info = client.scheduler_info()["workers"]
+            threads = sum(w["nthreads"] for w in info.values())
+            yield client, (f"dask.distributed scheduler at {scheduler} ({len(info)} workers, "
+                           f"{threads} threads)")
+        finally:
+            client.close()
+        return
+    n = cpu_count() if workers is None else int(workers)
+    if n < 1:
+        raise ValueError(f"workers must be a positive integer, got {workers!r}")
+    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                      dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
+            Client(cluster) as client:
+        yield client, (f"dask.distributed LocalCluster ({n} worker processes x 1 thread)")
+
+
+@contextlib.contextmanager
+def _quiet_dask():
+    """Dask's INFO messages (cluster start and stop) only in verbose mode."""
+    import distributed  # noqa: F401 - its import configures its loggers: first
+    lg = logging.getLogger("distributed")
+    old = lg.level
+    if not log.isEnabledFor(logging.INFO):
+        lg.setLevel(logging.ERROR)
+    try:
+        yield
+    finally:
+        lg.setLevel(old)
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt():
+    """SIGTERM (a batch system's time limit) -> KeyboardInterrupt, so the
+    checkpoint is flushed as on Ctrl-C."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, frame):
+        raise KeyboardInterrupt("SIGTERM")
+    old = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+def _failed_row(index, exc) -> dict:
+    return {"index": int(index), "critical_wind_speed": np.nan, "critical_frequency": np.nan,
+            "critical_mode": 0, "status": FAILED, "reason": f"{type(exc).__name__}: {exc}",
+            "max_wind_speed": np.nan, "warnings": "",
+            "solve_time": np.nan, "worker": -1}
+
+
+def _execute(client, todo, total, done, ckpt, progress, checkpoint_interval, window):
+    """Submit the tasks through a bounded window; rows into ``done``."""
+    from distributed import as_completed
+    from tqdm.auto import tqdm
+    run = uuid.uuid4().hex[:8]
+    it = iter(todo)
+    pending = as_completed()
+    index_of = {}
+
+    def submit_next():
+        task = next(it, None)
+        if task is not None:
+            fut = client.submit(solve_point, task, key=f"flutterbench-point-{task['index']}"
+                                f"-{run}", pure=False)
+            index_of[fut.key] = task["index"]
+            pending.add(fut)
+
+    for _ in range(window):
+        submit_next()
+    buffer, last = [], time.monotonic()
+    bar = tqdm(total=total, initial=len(done), unit="point", disable=not progress,
+               desc="study", dynamic_ncols=True)
+    n_failed = sum(1 for r in done.values() if r["status"] == FAILED)
+    try:
+        for fut in pending:
+            try:
+                row = fut.result()
+            except Exception as exc:  # noqa: BLE001 - e.g. KilledWorker: the point failed
+                row = _failed_row(index_of[fut.key], exc)
+            index_of.pop(fut.key, None)
+            done[row["index"]] = row
+            buffer.append(row)
+            n_failed += row["status"] == FAILED
+            bar.update(1)
+            if n_failed:
+                bar.set_postfix(failed=n_failed, refresh=False)
+            submit_next()
+            if time.monotonic() - last >= checkpoint_interval:
+                ckpt.write(buffer)
+                buffer, last = [], time.monotonic()
+    finally:
+        ckpt.write(buffer)
+        bar.close()
+        if index_of:
+            client.cancel([f for f in pending.futures])
+
+
+def run_study(spec: StudySpec, output, *, scheduler: str | None = None,
+              workers: int | None = None, resume: bool = False, progress: bool = True,
+              checkpoint_interval: float = 10.0, window: int | None = None):
+    """Run a study and write its Dataset to ``output`` (netCDF).
+
+    Parameters
+    ----------
+    spec : StudySpec
+        See :func:`~.spec.load_study`.
+    output : path
+        The netCDF file written (atomically) when every point is done; the
+        checkpoint ``output + '.parts'`` holds finished points meanwhile.
+    scheduler : str, optional
+        Address of an existing Dask scheduler (default: a local cluster).
+    workers : int, optional
+        Worker processes of the local cluster (default: one per core).
+    resume : bool
+        Continue from the checkpoint: only the missing points are computed.
+    progress : bool
+        Show a progress bar.
+    checkpoint_interval : float, s
+        Longest time a finished point waits before it is checkpointed.
+    window : int, optional
+        Tasks in flight (default: 4 per worker thread, at least 8).
+
+    Returns
+    -------
+    xarray.Dataset
+        The study's output (see :mod:`.dataset`).
+
+    Raises
+    ------
+    ValueError
+        A checkpoint exists and ``resume`` is false, or it is another study's;
+        the scheduler cannot be reached.
+    KeyboardInterrupt
+        After the finished points are checkpointed (Ctrl-C, SIGTERM).
+    """
+    ckpt = Checkpoint(output, spec.digest())
+    done = ckpt.start(resume)
+    total = n_points(spec)
+    n_before = len(done)
+    attrs = {}
+    t0 = time.perf_counter()
+    if n_before < total:
+        todo = tasks(spec, skip=set(done))
+        with _sigterm_as_interrupt(), _quiet_dask(), \
+                dask_client(scheduler, workers) as (client, engine):
+            threads = sum(w["nthreads"] for w in client.scheduler_info()["workers"].values())
+            log.info("study %s: %d points (%d checkpointed) on %s", spec.name, total,
+                     n_before, engine)
+            _execute(client, todo, total, done, ckpt, progress, checkpoint_interval,
+                     window or max(8, 4 * threads))
+            attrs.update(engine=engine, engine_threads=int(threads))
+    else:
+        attrs.update(engine="none (every point was checkpointed)", engine_threads=0)
+    wall = time.perf_counter() - t0
+    times = [r["solve_time"] for r in done.values() if np.isfinite(r["solve_time"])]
+    attrs.update(engine_wall_time_s=round(wall, 3), points_computed=len(done) - n_before,
+                 points_resumed=n_before,
+                 mean_solve_time_s=round(float(np.mean(times)), 6) if times else np.nan)
+    ds = assemble(spec, done, attrs)
+    atomic_write(output, lambda p: ds.to_netcdf(p))
+    ckpt.remove()
+    return ds

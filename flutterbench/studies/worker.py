@@ -1,0 +1,109 @@
+"""What runs on a Dask worker: build (or reuse) the problem of a point and solve it.
+
+A task carries the case name or path and the point's parameters only.  The
+worker builds the structure once per (case, natural modes, formulation,
+derivative set) -- assembly, natural modes, aeroelastic patterns -- and keeps
+it in a small LRU cache; every variant of a point is an exact, cheap
+transformation of that base problem (:meth:`FlutterProblem.scaled`,
+:meth:`~FlutterProblem.with_air_density`,
+:meth:`~FlutterProblem.with_derivatives` with a
+:class:`~flutterbench.aero.ScaledDerivatives` set,
+:meth:`~FlutterProblem.with_damping`), equal to the problem
+:func:`flutterbench.cases.build_problem` would build for it.
+
+A point that fails returns status ``"failed"`` and the exception as its
+reason; it never raises.
+"""
+from __future__ import annotations
+
+import functools
+import os
+import time
+import warnings
+
+import numpy as np
+
+FAILED = "failed"
+
+
+@functools.lru_cache(maxsize=8)
+def base_problem(case: str, case_digest: str, n_modes: int, formulation: str,
+                 derivatives: str | None):
+    """The undamped problem of a case (cached; ``case_digest`` changes when a
+    case file's content does, so a long-lived worker never reuses a stale model)."""
+    from ..cases import build_problem
+    return build_problem(case, n_modes=n_modes, formulation=formulation,
+                         derivatives=derivatives, damping_ratio=None)
+
+
+def point_problem(task: dict):
+    """The :class:`~flutterbench.problem.FlutterProblem` of one task."""
+    from ..aero import ScaledDerivatives
+    pr, v = task["problem"], task["variant"]
+    p = base_problem(task["case"], task["case_digest"], pr["n_modes"], v["formulation"],
+                     pr["derivatives"])
+    p = p.scaled(stiffness=v["stiffness"], mass=v["mass"])
+    if v["air_density"] is not None:
+        p = p.with_air_density(v["air_density"])
+    if v["derivatives"]:
+        d = ScaledDerivatives(p.aero.derivatives, v["derivatives"])
+        p = p.with_derivatives(d, source=f"{p.derivatives_source} scaled "
+                                         f"({', '.join(f'{k} x {x:.10g}' for k, x in d.factors.items())})")
+    if v["damping"]:
+        modes = pr["damping_modes"]
+        p = p.with_damping(v["damping"], pr["damping_fit"], pr["damping_form"],
+                           None if modes is None else list(modes))
+    return p
+
+
+def point_speeds(task: dict, problem):
+    """Wind speeds passed to the solver: the study's, else the solver's
+    default range (:func:`~flutterbench.solvers.estimates.default_wind_speeds`,
+    what a solver uses when given none); only the two ends for the
+    ``'ends'`` policy."""
+    U = task["speeds"]
+    if U is None:
+        from ..solvers.estimates import default_wind_speeds
+        U = [float(u) for u in default_wind_speeds(problem)]
+    if task["speeds_policy"] == "ends":
+        return [float(U[0]), float(U[-1])]
+    return U
+
+
+def solve_point(task: dict) -> dict:
+    """Solve one point; a dict of the critical values, status and timing.
+
+    Returns
+    -------
+    dict
+        ``index``, ``critical_wind_speed`` (m/s), ``critical_frequency``
+        (Hz), ``critical_mode``, ``status`` (``flutter``, ``no-flutter`` or
+        ``failed``), ``reason``, ``max_wind_speed`` (top of the searched
+        range, m/s), ``warnings``, ``solve_time`` (s),
+        ``worker`` (process id).
+    """
+    from ..solvers import get_solver
+    t0 = time.perf_counter()
+    out = {"index": int(task["index"]), "critical_wind_speed": np.nan,
+           "critical_frequency": np.nan, "critical_mode": 0, "status": FAILED, "reason": "",
+           "max_wind_speed": np.nan, "warnings": ""}
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            problem = point_problem(task)
+            opts = dict(task["options"])
+            U = point_speeds(task, problem)
+            opts["wind_speeds"] = U
+            ds = get_solver(task["solver"]).run(problem, **opts)
+            out.update(critical_wind_speed=float(ds["critical_wind_speed"]),
+                       critical_frequency=float(ds["critical_frequency"]),
+                       critical_mode=int(ds["critical_mode"]), status=str(ds.attrs["status"]),
+                       reason=str(ds.attrs.get("status_reason", "")),
+                       max_wind_speed=float(max(U)))
+        except Exception as exc:  # noqa: BLE001 - a failed point is a result
+            out["reason"] = f"{type(exc).__name__}: {exc}"
+    msgs = list(dict.fromkeys(str(w.message) for w in caught))
+    out["warnings"] = " | ".join(msgs)[:2000]
+    out["solve_time"] = time.perf_counter() - t0
+    out["worker"] = os.getpid()
+    return out
