@@ -1,6 +1,7 @@
 """``flutterbench study``: parameter grids and Monte Carlo ensembles on Dask."""
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -45,6 +46,7 @@ def _study(p):
 
     def run(args):
         from .studies import load_study, run_study
+        from .studies.checkpoint import Checkpoint
         from .studies.builtin import BUILTIN, builtin_spec, get_builtin
         if args.list:
             for k, b in BUILTIN.items():
@@ -63,9 +65,17 @@ def _study(p):
         else:
             builtin, spec = None, load_study(args.study)
         output = Path(args.output or f"{spec.name}.nc")
-        ds = run_study(spec, output, scheduler=args.scheduler, workers=args.workers,
-                       resume=args.resume, progress=not args.no_progress,
-                       checkpoint_interval=args.checkpoint_interval)
+        try:
+            ds = run_study(spec, output, scheduler=args.scheduler, workers=args.workers,
+                           resume=args.resume, progress=not args.no_progress,
+                           checkpoint_interval=args.checkpoint_interval)
+        except KeyboardInterrupt:
+            ckpt = Checkpoint(output, spec.digest())
+            if ckpt.exists():
+                print(f"flutterbench: {len(ckpt.load())} finished points are checkpointed in "
+                      f"{ckpt.dir}; run the same command with --resume to continue",
+                      file=sys.stderr)
+            raise
         status = ds["status"].values.astype(str)
         n = ds.attrs["n_points"]
         print(f"study {spec.name!r}: {n} points ({ds.attrs['points_resumed']} from the "

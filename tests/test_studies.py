@@ -56,6 +56,7 @@ def spec_of(text, tmp_path=None, name="s.toml"):
     (BASE + "[sample]\nn = 4\n[sample.scale]\ndamping = 0.1\n", "damping ratio is zero"),
     (BASE + "n_modes = 4\n[grid]\nmodes = [6]\n", "n_modes = 4 is fewer"),
     (BASE + "[grid\n", "invalid TOML"),
+    (BASE + "damping = 0.01\n[grid]\ndamping = [0.0]\n", "either as .damping. or as"),
 ])
 def test_invalid_study_names_file_and_key(tmp_path, text, match):
     with pytest.raises(StudyFileError, match=match) as err:

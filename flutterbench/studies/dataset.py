@@ -125,13 +125,12 @@ def assemble(spec: StudySpec, rows: dict, attrs=None) -> xr.Dataset:
     shape = spec.shape
     src = source_index(spec).ravel()
     data = {}
+    done = np.fromiter(rows, dtype=np.int64, count=len(rows))
     for name, (dt, fill, units, long_name) in VARIABLES.items():
-        flat = np.full(src.size, fill, dtype=dt)
-        for i, s in enumerate(src):
-            r = rows.get(int(s))
-            if r is not None:
-                flat[i] = r[name]
-        data[name] = (spec.dims, flat.reshape(shape), {"units": units, "long_name": long_name})
+        per_point = np.full(src.size, fill, dtype=dt)
+        per_point[done] = np.array([rows[int(i)][name] for i in done], dtype=dt)
+        data[name] = (spec.dims, per_point[src].reshape(shape),
+                      {"units": units, "long_name": long_name})
     seeds, factors = sample_factors(spec)
     if spec.sample:
         data["sample_seed"] = ("sample", seeds, {
@@ -150,5 +149,5 @@ def assemble(spec: StudySpec, rows: dict, attrs=None) -> xr.Dataset:
     a.update(attrs or {})
     a["n_points"] = int(np.count_nonzero(src == np.arange(src.size)))
     a["n_failed"] = int(sum(1 for r in rows.values() if r["status"] == "failed"))
-    a["n_missing"] = int(np.count_nonzero([int(s) not in rows for s in np.unique(src)]))
+    a["n_missing"] = int(np.setdiff1d(np.unique(src), done).size)
     return xr.Dataset(data, coords=coords, attrs=a)

@@ -23,6 +23,7 @@ import signal
 import threading
 import time
 import uuid
+import warnings
 
 import numpy as np
 
@@ -69,10 +70,9 @@ def dask_client(scheduler: str | None = None, workers: int | None = None,
                              f"{exc}") from None
         try:
             client.wait_for_workers(1, timeout=timeout)
-            info = client.scheduler_info()["workers"]
-            threads = sum(w["nthreads"] for w in info.values())
-            yield client, (f"dask.distributed scheduler at {scheduler} ({len(info)} workers, "
-                           f"{threads} threads)")
+            nthreads = client.nthreads()
+            yield client, (f"dask.distributed scheduler at {scheduler} ({len(nthreads)} "
+                           f"workers, {sum(nthreads.values())} threads)")
         finally:
             client.close()
         return
@@ -82,7 +82,26 @@ def dask_client(scheduler: str | None = None, workers: int | None = None,
     with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                       dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
             Client(cluster) as client:
+        client.register_plugin(_IgnoreSigint(), name="flutterbench-ignore-sigint")
         yield client, (f"dask.distributed LocalCluster ({n} worker processes x 1 thread)")
+
+
+def _ignore_sigint(*_):
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _worker_plugin_base():
+    from distributed.diagnostics.plugin import WorkerPlugin
+    return WorkerPlugin
+
+
+class _IgnoreSigint(_worker_plugin_base()):
+    """Local workers share the terminal's process group: Ctrl-C reaches them
+    too.  They ignore it; the client stops them (no worker tracebacks)."""
+
+    def setup(self, worker):
+        _ignore_sigint()
 
 
 @contextlib.contextmanager
@@ -125,7 +144,7 @@ def _failed_row(index, exc) -> dict:
 
 def _execute(client, todo, total, done, ckpt, progress, checkpoint_interval, window):
     """Submit the tasks through a bounded window; rows into ``done``."""
-    from distributed import as_completed
+    from distributed import KilledWorker, as_completed
     from tqdm.auto import tqdm
     run = uuid.uuid4().hex[:8]
     it = iter(todo)
@@ -148,11 +167,16 @@ def _execute(client, todo, total, done, ckpt, progress, checkpoint_interval, win
     n_failed = sum(1 for r in done.values() if r["status"] == FAILED)
     try:
         for fut in pending:
+            index = index_of.pop(fut.key, None)
             try:
                 row = fut.result()
-            except Exception as exc:  # noqa: BLE001 - e.g. KilledWorker: the point failed
-                row = _failed_row(index_of[fut.key], exc)
-            index_of.pop(fut.key, None)
+            except KilledWorker as exc:  # the point kills its worker: a failure of the point
+                row = _failed_row(index, exc)
+            except Exception as exc:  # noqa: BLE001 - the engine's trouble, not the point's
+                log.warning("point %s not computed (%s: %s); --resume computes it",
+                            index, type(exc).__name__, exc)
+                submit_next()
+                continue
             done[row["index"]] = row
             buffer.append(row)
             n_failed += row["status"] == FAILED
@@ -218,7 +242,7 @@ def run_study(spec: StudySpec, output, *, scheduler: str | None = None,
         todo = tasks(spec, skip=set(done))
         with _sigterm_as_interrupt(), _quiet_dask(), \
                 dask_client(scheduler, workers) as (client, engine):
-            threads = sum(w["nthreads"] for w in client.scheduler_info()["workers"].values())
+            threads = sum(client.nthreads().values())
             log.info("study %s: %d points (%d checkpointed) on %s", spec.name, total,
                      n_before, engine)
             _execute(client, todo, total, done, ckpt, progress, checkpoint_interval,
@@ -233,5 +257,10 @@ def run_study(spec: StudySpec, output, *, scheduler: str | None = None,
                  mean_solve_time_s=round(float(np.mean(times)), 6) if times else np.nan)
     ds = assemble(spec, done, attrs)
     atomic_write(output, lambda p: ds.to_netcdf(p))
-    ckpt.remove()
+    if ds.attrs["n_missing"]:
+        warnings.warn(f"{ds.attrs['n_missing']} points of study {spec.name!r} were not "
+                      f"computed (status 'missing' in {output}); run again with --resume "
+                      f"to compute them", RuntimeWarning, stacklevel=2)
+    else:
+        ckpt.remove()
     return ds

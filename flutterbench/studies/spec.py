@@ -207,6 +207,8 @@ def parse_study(text: str, path=None, overrides=None) -> StudySpec:
     options = _options(f, raw.get("options", {}), solvers)
     sample = _sample(f, raw["sample"]) if "sample" in raw else None
     damping = "case"
+    if "damping" in raw and "damping" in grid:
+        raise f.error("give damping either as 'damping' or as [grid] damping, not both")
     if "damping" in raw:
         damping = f.number(raw, "damping", "", minimum="non-negative")
         if damping >= 1:

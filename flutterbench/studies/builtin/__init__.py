@@ -10,7 +10,7 @@
 >>> sorted(BUILTIN)
 ['derivative-uncertainty', 'modes-convergence']
 >>> builtin_spec("modes-convergence", quick=True).grid["modes"]
-(2, 6, 10, 12, 16, 20)
+(2, 8, 12, 16)
 """
 from __future__ import annotations
 
@@ -52,12 +52,12 @@ BUILTIN = {
         "modes-convergence",
         "multimode error against full-order, 2 to 40 modes, case1, dongting, humen",
         quick={"grid": {"case": ["case1", "dongting", "humen"],
-                        "modes": [2, 6, 10, 12, 16, 20]}},
+                        "modes": [2, 8, 12, 16]}},
         figures=_modes_figures),
     "derivative-uncertainty": BuiltinStudy(
         "derivative-uncertainty",
         "Monte Carlo on humen: perturbed derivatives and damping, distribution of U_cr",
-        quick={"sample": {"n": 24, "seed": 20261216,
+        quick={"sample": {"n": 12, "seed": 20261216,
                           "scale": {"damping": 0.3, "H1": 0.1, "H2": 0.1, "H3": 0.1,
                                     "H4": 0.1, "A1": 0.1, "A2": 0.1, "A3": 0.1,
                                     "A4": 0.1}}},

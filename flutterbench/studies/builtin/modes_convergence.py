@@ -63,7 +63,8 @@ def figure(ds, tol=TOL):
         lab = f"{case} (full-order {ufo:.1f} m/s, mode {mode})"
         ax1.plot(m, ratio, "o-", ms=3, color=colors[case], label=lab)
         k = cases.index(case)
-        ax2.semilogy(m, np.where(err > 0, err, 1e-16), "o-", ms=3, color=colors[case],
+        ax2.semilogy(m, np.where(np.isnan(err) | (err > 0), err, 1e-16), "o-", ms=3,
+                     color=colors[case],
                      label=case)
         miss = ~np.isfinite(ratio)
         if miss.any():

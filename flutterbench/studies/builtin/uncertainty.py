@@ -119,7 +119,7 @@ def figure(ds, nominal=None, solver=None):
         pad = 0.05 * (hi - v.min() + 1.0)
         ax2.set_xlim(v.min() - pad, hi + pad)
     ax2.set_title("P(U_cr <= U)", fontsize=9)
-    ax2.legend(fontsize=8, loc="upper left")
+    ax2.legend(fontsize=8, loc="lower right")
     cov = ", ".join(f"{q} {c:g}" for q, c in zip(ds["quantity"].values, ds["cov"].values))
     fig.suptitle(f"{ds.attrs.get('case', '')} ({_derivatives(ds)} derivatives), {solver}: "
                  f"lognormal factors, c.o.v. {cov}", fontsize=10)
