@@ -154,3 +154,22 @@ def test_failed_point_is_a_result():
     assert rows[0]["status"] == "flutter"
     assert rows[1]["status"] == "failed" and "eigensolver" in rows[1]["reason"]
     assert np.isnan(rows[1]["critical_wind_speed"])
+
+
+def test_scaled_point_equals_single_solve_of_rebuilt_model():
+    """A stiffness-scaled, derivative-scaled, damped point against the solve
+    of case 1 rebuilt with stiffer sections and the scaled derivative set."""
+    from flutterbench.aero import ScaledDerivatives
+    from flutterbench.cases import build_problem
+    from flutterbench.solvers import get_solver
+    from test_problem_variants import scaled_case1
+    s = spec_of('case = "case1"\nsolvers = ["multimode"]\nspeeds = "0:250:10"\n'
+                "damping = 0.01\n[options.multimode]\nmodes = 6\n[grid]\n"
+                "stiffness_scale = [1.1]\nderivative_scale.A2 = [1.3]\n")
+    row = solve_point(next(tasks(s)))
+    p = build_problem(scaled_case1(stiffness=1.1), n_modes=10, damping_ratio=0.01)
+    p = p.with_derivatives(ScaledDerivatives(p.aero.derivatives, {"A2": 1.3}))
+    ref = get_solver("multimode").run(p, modes=6, wind_speeds=[0.0, 250.0])
+    assert row["status"] == "flutter"
+    assert row["critical_wind_speed"] == pytest.approx(float(ref.critical_wind_speed), rel=1e-9)
+    assert row["critical_frequency"] == pytest.approx(float(ref.critical_frequency), rel=1e-9)

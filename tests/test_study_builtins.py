@@ -1,9 +1,12 @@
 """The built-in studies run through the command and write their figures.
 
-The quick variants run in the default suite; the full studies (2 to 40
-modes on three bridges; 200 Monte Carlo samples on humen) are ``slow``.
+The quick variants run in the default suite.  The full studies (2 to 40
+modes on three bridges, about 4 minutes on an idle 2-core machine; 200
+Monte Carlo samples on humen, about 2.5 minutes) are ``slow`` and run only
+with ``FLUTTERBENCH_FULL_STUDIES=1``, to keep CI's full run short.
 """
 import json
+import os
 
 import numpy as np
 import pytest
@@ -65,7 +68,12 @@ def test_derivative_uncertainty_quick(tmp_path):
     check_uncertainty(tmp_path, ds, 12)
 
 
+full = pytest.mark.skipif(os.environ.get("FLUTTERBENCH_FULL_STUDIES") != "1",
+                          reason="full built-in study: set FLUTTERBENCH_FULL_STUDIES=1")
+
+
 @pytest.mark.slow
+@full
 def test_modes_convergence_full(tmp_path):
     ds = run_builtin(tmp_path, "modes-convergence", quick=False)
     assert list(ds["modes"].values) == list(range(2, 41))
@@ -73,6 +81,7 @@ def test_modes_convergence_full(tmp_path):
 
 
 @pytest.mark.slow
+@full
 def test_derivative_uncertainty_full(tmp_path):
     ds = run_builtin(tmp_path, "derivative-uncertainty", quick=False)
     print(check_uncertainty(tmp_path, ds, 200))
