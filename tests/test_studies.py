@@ -173,3 +173,16 @@ def test_scaled_point_equals_single_solve_of_rebuilt_model():
     assert row["status"] == "flutter"
     assert row["critical_wind_speed"] == pytest.approx(float(ref.critical_wind_speed), rel=1e-9)
     assert row["critical_frequency"] == pytest.approx(float(ref.critical_frequency), rel=1e-9)
+
+
+def test_point_warnings_do_not_depend_on_earlier_points(tmp_path):
+    """A table warns once per instance; every point gets a fresh set, so each
+    point's record holds its warning whatever its worker solved before."""
+    from flutterbench.aero import write_derivative_table
+    write_derivative_table(tmp_path / "fd.csv", "theodorsen", np.linspace(2.0, 12.0, 11))
+    s = spec_of('case = "case1"\nsolvers = ["multimode"]\nspeeds = "0:180:10"\n'
+                'derivatives = "fd.csv"\n[options.multimode]\nmodes = 4\n'
+                "[grid]\ndamping = [0.0, 0.001, 0.002]\n", tmp_path)
+    rows = [solve_point(t) for t in tasks(s)]
+    assert all("outside the tabulated range" in r["warnings"] for r in rows), rows
+    assert all(r["warnings"].startswith("RuntimeWarning: ") for r in rows)

@@ -82,26 +82,9 @@ def dask_client(scheduler: str | None = None, workers: int | None = None,
     with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                       dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
             Client(cluster) as client:
-        client.register_plugin(_IgnoreSigint(), name="flutterbench-ignore-sigint")
+        from ._plugins import IgnoreSigint
+        client.register_plugin(IgnoreSigint())
         yield client, (f"dask.distributed LocalCluster ({n} worker processes x 1 thread)")
-
-
-def _ignore_sigint(*_):
-    if threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-def _worker_plugin_base():
-    from distributed.diagnostics.plugin import WorkerPlugin
-    return WorkerPlugin
-
-
-class _IgnoreSigint(_worker_plugin_base()):
-    """Local workers share the terminal's process group: Ctrl-C reaches them
-    too.  They ignore it; the client stops them (no worker tracebacks)."""
-
-    def setup(self, worker):
-        _ignore_sigint()
 
 
 @contextlib.contextmanager

@@ -16,8 +16,10 @@ reason; it never raises.
 """
 from __future__ import annotations
 
+import contextlib
 import functools
 import os
+import threading
 import time
 import warnings
 
@@ -27,13 +29,34 @@ FAILED = "failed"
 
 
 @functools.lru_cache(maxsize=8)
+def study_case(case: str, case_digest: str):
+    """The :class:`~flutterbench.cases.Case` of a name or file (cached;
+    ``case_digest`` changes when a case file's content does, so a long-lived
+    worker never reuses a stale model)."""
+    from ..cases import get_case
+    return get_case(case)
+
+
+@functools.lru_cache(maxsize=8)
 def base_problem(case: str, case_digest: str, n_modes: int, formulation: str,
                  derivatives: str | None):
-    """The undamped problem of a case (cached; ``case_digest`` changes when a
-    case file's content does, so a long-lived worker never reuses a stale model)."""
+    """The undamped problem of a case: assembly, natural modes, aeroelastic
+    patterns (cached)."""
     from ..cases import build_problem
-    return build_problem(case, n_modes=n_modes, formulation=formulation,
-                         derivatives=derivatives, damping_ratio=None)
+    return build_problem(study_case(case, case_digest), n_modes=n_modes,
+                         formulation=formulation, derivatives=derivatives, damping_ratio=None)
+
+
+def fresh_derivatives(task: dict):
+    """A new instance of the point's derivative set (the study's, else the
+    case's), so that a table's warn-once state belongs to the point and a
+    point's warnings do not depend on what its worker solved before."""
+    from ..aero import get_derivatives
+    name = task["problem"]["derivatives"]
+    if name is not None:
+        return get_derivatives(name)
+    case = study_case(task["case"], task["case_digest"])
+    return get_derivatives(case.derivatives, **case.derivative_options)
 
 
 def point_problem(task: dict):
@@ -45,10 +68,11 @@ def point_problem(task: dict):
     p = p.scaled(stiffness=v["stiffness"], mass=v["mass"])
     if v["air_density"] is not None:
         p = p.with_air_density(v["air_density"])
+    d, source = fresh_derivatives(task), p.derivatives_source
     if v["derivatives"]:
-        d = ScaledDerivatives(p.aero.derivatives, v["derivatives"])
-        p = p.with_derivatives(d, source=f"{p.derivatives_source} scaled "
-                                         f"({', '.join(f'{k} x {x:.10g}' for k, x in d.factors.items())})")
+        d = ScaledDerivatives(d, v["derivatives"])
+        source = (f"{source} scaled ({', '.join(f'{k} x {x:.10g}' for k, x in d.factors.items())})")
+    p = p.with_derivatives(d, source=source)
     if v["damping"]:
         modes = pr["damping_modes"]
         p = p.with_damping(v["damping"], pr["damping_fit"], pr["damping_form"],
@@ -70,6 +94,27 @@ def point_speeds(task: dict, problem):
     return U
 
 
+@contextlib.contextmanager
+def _warnings_of_this_thread():
+    """Record every warning the calling thread raises (each time, not once per
+    location, so a point's record does not depend on what its worker ran
+    before); warnings of other threads (the worker's event loop) are shown as
+    usual, never recorded."""
+    tid = threading.get_ident()
+    caught = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        shown = warnings.showwarning
+
+        def show(message, category, filename, lineno, file=None, line=None):
+            if threading.get_ident() == tid:
+                caught.append(f"{category.__name__}: {message}")
+            else:
+                shown(message, category, filename, lineno, file, line)
+        warnings.showwarning = show
+        yield caught
+
+
 def solve_point(task: dict) -> dict:
     """Solve one point; a dict of the critical values, status and timing.
 
@@ -87,8 +132,7 @@ def solve_point(task: dict) -> dict:
     out = {"index": int(task["index"]), "critical_wind_speed": np.nan,
            "critical_frequency": np.nan, "critical_mode": 0, "status": FAILED, "reason": "",
            "max_wind_speed": np.nan, "warnings": ""}
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
+    with _warnings_of_this_thread() as caught:
         try:
             problem = point_problem(task)
             opts = dict(task["options"])
@@ -102,7 +146,7 @@ def solve_point(task: dict) -> dict:
                        max_wind_speed=float(max(U)))
         except Exception as exc:  # noqa: BLE001 - a failed point is a result
             out["reason"] = f"{type(exc).__name__}: {exc}"
-    msgs = list(dict.fromkeys(str(w.message) for w in caught))
+    msgs = list(dict.fromkeys(caught))
     out["warnings"] = " | ".join(msgs)[:2000]
     out["solve_time"] = time.perf_counter() - t0
     out["worker"] = os.getpid()
