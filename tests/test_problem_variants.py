@@ -20,7 +20,8 @@ from flutterbench.solvers import get_solver
 from flutterbench.structure import Section
 
 N = 8
-c1 = importlib.import_module("flutterbench.cases.case1")  # the module (the package exports the function)
+# the module (the package's attribute case1 is the function)
+c1 = importlib.import_module("flutterbench.cases.case1")
 
 
 def scaled_case1(stiffness=1.0, mass=1.0):

@@ -41,7 +41,8 @@ def spec_of(text, tmp_path=None, name="s.toml"):
     (BASE + "[grid]\nmodes = [2, 2]\n", "lists a value twice"),
     (BASE + "[grid]\nformulation = ['exact']\n", "one of lumped, consistent"),
     (BASE + "[grid]\nwind = [1.0]\n", r"unknown key \[grid\] 'wind'"),
-    (BASE + "[grid.derivative_scale]\nQ7 = [1.0]\n", r"unknown key \[grid.derivative_scale\] 'Q7'"),
+    (BASE + "[grid.derivative_scale]\nQ7 = [1.0]\n",
+     r"unknown key \[grid.derivative_scale\] 'Q7'"),
     ('case = "case1"\nsolvers = ["two-mode"]\n[grid]\nmodes = [2, 3]\n',
      "solver 'two-mode' uses at most 2 modes"),
     ('case = "case1"\nsolvers = ["time-domain"]\n[grid]\nformulation = ["lumped"]\n'

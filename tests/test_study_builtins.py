@@ -1,9 +1,9 @@
 """The built-in studies run through the command and write their figures.
 
 The quick variants run in the default suite.  The full studies (2 to 40
-modes on three bridges, about 4 minutes on an idle 2-core machine; 200
-Monte Carlo samples on humen, about 2.5 minutes) are ``slow`` and run only
-with ``FLUTTERBENCH_FULL_STUDIES=1``, to keep CI's full run short.
+modes on three bridges, 120 solves; 200 Monte Carlo samples on humen: 426 s
+and 353 s measured on 2 cores at a load average of about 10) are ``slow``
+and run only with ``FLUTTERBENCH_FULL_STUDIES=1``, to keep CI's run short.
 """
 import json
 import os

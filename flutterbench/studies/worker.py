@@ -71,7 +71,8 @@ def point_problem(task: dict):
     d, source = fresh_derivatives(task), p.derivatives_source
     if v["derivatives"]:
         d = ScaledDerivatives(d, v["derivatives"])
-        source = (f"{source} scaled ({', '.join(f'{k} x {x:.10g}' for k, x in d.factors.items())})")
+        factors = ", ".join(f"{k} x {x:.10g}" for k, x in d.factors.items())
+        source = f"{source} scaled ({factors})"
     p = p.with_derivatives(d, source=source)
     if v["damping"]:
         modes = pr["damping_modes"]
