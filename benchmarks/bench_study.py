@@ -15,6 +15,9 @@ the study's default for a solver without a critical-only mode) and
   speed-up of 2 workers over 1, and the per-task overhead
   ``wall x workers / points - mean solve time`` (solve time measured on the
   workers);
+* the same points solved by 1 and 2 plain processes without Dask (what the
+  machine gives at that moment: on a shared machine 2 processes may not get
+  2 cores), and Dask's throughput relative to it;
 * the bare Dask round trip of a trivial task (``client.map`` of 200 no-ops).
 
 Writes ``results.json`` and ``results.md`` to ``--out`` and rewrites the
@@ -60,6 +63,28 @@ def serial(kind, n):
     solve_point(ts[0])                       # warm-up: imports and the cached structure
     times = [solve_point(t)["solve_time"] for t in ts[1:]]
     return float(np.median(times))
+
+
+def _batch(kind, n):
+    """Serial loop in one process: (start, end) wall-clock times after a warm-up."""
+    ts = list(tasks(parse_study(study_text(kind, n + 1))))
+    solve_point(ts[0])
+    t0 = time.time()
+    for t in ts[1:]:
+        solve_point(t)
+    return t0, time.time()
+
+
+def plain_processes(kind, procs, n):
+    """Points per second of ``procs`` plain processes solving ``n`` points each
+    (no Dask): what the machine gives at that moment, the baseline of the
+    clusters' speed-up (a shared machine may not have ``procs`` free cores)."""
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+    with ProcessPoolExecutor(procs, mp_context=mp.get_context("spawn")) as ex:
+        spans = list(ex.map(_batch, [kind] * procs, [n] * procs))
+    wall = max(b for _, b in spans) - min(a for a, _ in spans)
+    return procs * n / wall
 
 
 def trivial(x):
@@ -108,16 +133,19 @@ def table(res) -> str:
              f"{', '.join(f'{x:.2f}' for x in env['load_average_start'])} at start, "
              f"{', '.join(f'{x:.2f}' for x in env['load_average_end'])} at end; "
              f"{res['points']} points per study.", "",
-             "| point | serial solve s | workers | points/s | speed-up | mean solve on "
-             "worker s | overhead per task s | overhead / solve |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|"]
+             "| point | serial solve s | workers | points/s | speed-up | plain processes "
+             "points/s | Dask / plain | mean solve on worker s | overhead per task s | "
+             "overhead / solve |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for kind in res["kinds"]:
         base = None
         for c in res["clusters"]:
             r = c[kind]
             base = base or r["points_per_s"]
+            plain = res["plain"][kind][str(c["workers"])]
             lines.append(f"| {kind} | {res['serial'][kind]:.3f} | {c['workers']} | "
                          f"{r['points_per_s']:.2f} | {r['points_per_s'] / base:.2f} | "
+                         f"{plain:.2f} | {r['points_per_s'] / plain:.2f} | "
                          f"{r['mean_solve_s']:.3f} | {r['overhead_per_task_s']:.3f} | "
                          f"{r['overhead_per_task_s'] / r['mean_solve_s']:.2f} |")
     lines += ["", "| workers | cluster start-up s | trivial task round trip ms |",
@@ -145,8 +173,10 @@ def main(argv=None):
     args = ap.parse_args(argv)
     res = {"env": environment(), "points": args.points, "kinds": list(KINDS)}
     res["serial"] = {k: serial(k, 6) for k in KINDS}
-    res["clusters"] = [on_cluster(int(w), KINDS, args.points)
-                       for w in args.workers.split(",")]
+    sizes = [int(w) for w in args.workers.split(",")]
+    res["plain"] = {k: {str(w): plain_processes(k, w, max(4, args.points // w)) for w in sizes}
+                    for k in KINDS}
+    res["clusters"] = [on_cluster(w, KINDS, args.points) for w in sizes]
     res["env"]["load_average_end"] = os.getloadavg()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
