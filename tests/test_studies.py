@@ -187,3 +187,22 @@ def test_point_warnings_do_not_depend_on_earlier_points(tmp_path):
     rows = [solve_point(t) for t in tasks(s)]
     assert all("outside the tabulated range" in r["warnings"] for r in rows), rows
     assert all(r["warnings"].startswith("RuntimeWarning: ") for r in rows)
+
+
+def test_engine_failure_before_any_point_leaves_no_checkpoint(tmp_path, monkeypatch):
+    import contextlib
+
+    from flutterbench.studies import engine, run_study
+    from flutterbench.studies.checkpoint import Checkpoint
+
+    @contextlib.contextmanager
+    def unreachable(scheduler=None, workers=None):
+        raise ValueError("cannot connect to the Dask scheduler at 'tcp://nowhere:1'")
+        yield  # pragma: no cover
+
+    monkeypatch.setattr(engine, "dask_client", unreachable)
+    s = spec_of(BASE)
+    with pytest.raises(ValueError, match="cannot connect"):
+        run_study(s, tmp_path / "o.nc", scheduler="tcp://nowhere:1", progress=False)
+    assert not Checkpoint(tmp_path / "o.nc", s.digest()).exists()
+    assert not (tmp_path / "o.nc").exists()

@@ -56,7 +56,8 @@ def dask_client(scheduler: str | None = None, workers: int | None = None,
     workers : int, optional
         Worker processes of the local cluster (default: one per core).
     timeout : float, s
-        How long to wait for the scheduler and its first worker.
+        How long to wait for the scheduler's first worker (for the
+        connection itself at most 20 s).
     """
     from distributed import Client, LocalCluster
     if scheduler is not None:
@@ -64,7 +65,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None,
             raise ValueError("workers: the number of workers applies to the local cluster "
                              "only (an existing scheduler has its own)")
         try:
-            client = Client(scheduler, timeout=timeout)
+            client = Client(scheduler, timeout=min(timeout, 20.0))
         except OSError as exc:
             raise ValueError(f"cannot connect to the Dask scheduler at {scheduler!r}: "
                              f"{exc}") from None
@@ -223,14 +224,19 @@ def run_study(spec: StudySpec, output, *, scheduler: str | None = None,
     t0 = time.perf_counter()
     if n_before < total:
         todo = tasks(spec, skip=set(done))
-        with _sigterm_as_interrupt(), _quiet_dask(), \
-                dask_client(scheduler, workers) as (client, engine):
-            threads = sum(client.nthreads().values())
-            log.info("study %s: %d points (%d checkpointed) on %s", spec.name, total,
-                     n_before, engine)
-            _execute(client, todo, total, done, ckpt, progress, checkpoint_interval,
-                     window or max(8, 4 * threads))
-            attrs.update(engine=engine, engine_threads=int(threads))
+        try:
+            with _sigterm_as_interrupt(), _quiet_dask(), \
+                    dask_client(scheduler, workers) as (client, engine):
+                threads = sum(client.nthreads().values())
+                log.info("study %s: %d points (%d checkpointed) on %s", spec.name, total,
+                         n_before, engine)
+                _execute(client, todo, total, done, ckpt, progress, checkpoint_interval,
+                         window or max(8, 4 * threads))
+                attrs.update(engine=engine, engine_threads=int(threads))
+        except BaseException:
+            if not done:   # nothing finished (e.g. no scheduler): leave no checkpoint
+                ckpt.remove()
+            raise
     else:
         attrs.update(engine="none (every point was checkpointed)", engine_threads=0)
     wall = time.perf_counter() - t0
