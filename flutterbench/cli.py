@@ -117,7 +117,7 @@ def _modes(p):
 
 
 # modules whose import registers further sub-commands
-_COMMAND_MODULES = ("cli_solve", "cli_model")
+_COMMAND_MODULES = ("cli_solve", "cli_model", "cli_study")
 
 
 def build_parser():

@@ -416,14 +416,14 @@ class Solver:
             ds = ds.assign_coords(out.coords)
         for k, v in out.variables.items():
             ds[k] = v
-        _derivative_range(ds, problem, crit)
+        _derivative_range(ds, problem, crit, job.modes)
         return ds
 
     def __repr__(self):
         return f"<{type(self).__name__} {self.name!r}>"
 
 
-def _derivative_range(ds, problem, crit):
+def _derivative_range(ds, problem, crit, modes=()):
     """Record a derivative table's range and the points outside it, and apply
     its out-of-range policy where the result depends on the table.
 
@@ -437,6 +437,10 @@ def _derivative_range(ds, problem, crit):
     so in ``status_reason``, ``'clamp'`` and ``'extrapolate'`` record it.
     Points below the table's smallest U/(fB) (low speeds, where the
     self-excited forces, proportional to U^2, are small) are recorded only.
+    Besides the result's points, the reduced velocity each of the solver's
+    ``modes`` (0-based natural modes) reaches at that speed is estimated from
+    its natural frequency, U / (f_j B): a critical-only result holds few
+    points, but its search went through every branch.
     """
     d = problem.aero.derivatives
     rng = d.reduced_velocity_range
@@ -470,10 +474,15 @@ def _derivative_range(ds, problem, crit):
                             f"derivative table {name!r} (U/(fB) {lo:g} to {hi:g})")
     verdict = crit.wind_speed if flutter else float(U[-1])
     above = valid & (ur > hi) & (U[:, None] <= verdict * (1 + 1e-9))
-    if above.any():
+    reach = [float(np.nanmax(ur[above]))] if above.any() else []
+    f = problem.modes.frequencies[list(modes)] if len(modes) else np.zeros(0)
+    f = f[f > 0]
+    if len(f) and verdict / (f.min() * problem.width) > hi:
+        reach.append(verdict / (f.min() * problem.width))
+    if reach:
         problems.append(
             f"below {'the critical speed' if flutter else 'the top of the range'} "
-            f"({verdict:.6g} m/s) the modes reach U/(fB) = {np.nanmax(ur[above]):.4g}, outside "
+            f"({verdict:.6g} m/s) the modes reach U/(fB) = {max(reach):.4g}, outside "
             f"the derivative table {name!r} (U/(fB) {lo:g} to {hi:g})")
     ds.attrs["derivatives_verdict_in_range"] = int(not problems)
     if not problems:
