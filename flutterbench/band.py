@@ -139,7 +139,7 @@ def flutter_band(system: AssembledSystem, factor: float | None = None,
     keep = max(int(np.count_nonzero(modes.frequencies <= cut * (1 + 1e-12))), low)
     rule = (f"natural modes up to {factor:g} x the first torsional deck mode (mode {t + 1}, "
             f"{modes.labels[t]}, {ft:.4g} Hz) = {cut:.4g} Hz, at least {min_modes}")
-    if keep == modes.n_modes and modes.frequencies[-1] <= cut:
+    if keep == modes.n_modes and (modes.frequencies[-1] <= cut or keep < min_modes):
         rule += (f" (only {keep} modes: the model has no more)" if keep < limit
                  else f" (limited to {limit} modes)")
     return truncate(modes, keep), Band(keep, cut, t + 1, ft, rule)

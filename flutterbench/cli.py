@@ -73,15 +73,23 @@ def _cases(p):
 @command("modes", "natural modes of a case (the paper's Tables 1 and 3)")
 def _modes(p):
     p.add_argument("case", help="built-in case name or path of a TOML case file")
-    p.add_argument("-n", "--n-modes", type=_positive_int, default=10,
-                   help="number of modes (default 10)")
+    p.add_argument("-n", "--n-modes", type=_positive_int, default=None,
+                   help="number of modes (default 10, or all the model has if fewer)")
     p.add_argument("--json", action="store_true", help="print only a JSON object")
 
     def run(args):
         from .cases import get_case
         from .structure import natural_modes
         case = get_case(args.case)
-        modes = natural_modes(case.model(), args.n_modes, mass_kind=case.mass_kind)
+        model = case.model()
+        n = args.n_modes
+        if n is None:
+            from .band import available_modes
+            from .structure import assemble
+            system = model if hasattr(model, "M") else assemble(model, case.mass_kind)
+            n = min(10, available_modes(system))
+            model = system
+        modes = natural_modes(model, n, mass_kind=case.mass_kind)
         rows = modes.table()
         if args.json:
             out = {"case": case.name, "mass_kind": case.mass_kind,

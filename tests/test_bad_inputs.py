@@ -500,7 +500,7 @@ def test_reproduce_unwritable_out(capsys, no_parts):
 def test_implausible_values_are_flagged(capsys, files, text, fragments):
     f = files(case_toml=text)
     msg = one_line(capsys, ["solve", f["case_toml"], "--solver", "multimode", "--speeds",
-                            "0:150:50"], kind="warning")
+                            "0:150:50", "--no-certificate"], kind="warning")
     for frag in fragments:
         assert frag in msg, (frag, msg)
 

@@ -319,20 +319,38 @@ def branch_onset(model: ReducedModel, br: Branch, xtol=1e-12, tol=1e-9):
 def _root(model, K_lo, K_hi, ref_v, ref_w, value, xtol):
     """K in [K_lo, K_hi] where ``value(w)`` of the branch through (ref_w,
     ref_v) vanishes, and the eigenpair there: Brent's method on the Newton
-    continuation, or on the dense solves if that does not bracket the root
-    (a continuation that landed on a neighbouring branch); None if neither
-    brackets it."""
+    continuation (each evaluation starts from the nearest one already
+    solved, and must keep the reference's shape), or on the dense solves if
+    that does not bracket the root (a continuation that landed on a
+    neighbouring branch); None if neither brackets it."""
     for exact in (False, True):
+        done = {}
+
+        def near(K):
+            if K in done:
+                return done[K]
+            if exact or not done:
+                hit = _solve_near(model, K, ref_v, ref_w, exact=exact)
+            else:
+                k0 = min(done, key=lambda k: abs(k - K))
+                w0, q0 = done[k0]
+                hit = refine_eig(model, K, w0, q0)
+                if not (hit is not None and hit[0].real > 0
+                        and correlation(ref_v, hit[1]) >= 0.8):
+                    hit = _solve_near(model, K, ref_v, ref_w)
+            done[K] = hit
+            return hit
+
         def f(K):
-            return value(_solve_near(model, K, ref_v, ref_w, exact=exact)[0], K)
+            return value(near(K)[0], K)
+
         fa, fb = f(K_lo), f(K_hi)
         if np.sign(fa) == np.sign(fb):
             continue
         Kc = brentq(f, K_lo, K_hi, xtol=xtol, rtol=1e-14)
-        wc, qc = _solve_near(model, Kc, ref_v, ref_w, exact=exact)
+        wc, qc = near(Kc)
         return Kc, wc, qc
     return None
-
 
 
 def branch_onset_state(model: ReducedModel, br: Branch, xtol=1e-12, tol=1e-9):
