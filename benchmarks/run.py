@@ -54,6 +54,7 @@ MODES = {"fine": 10, "multispan": 10, "humen": 20, "dongting": 20}
 SWEEP_SPEEDS = 11         # speeds of the full-order sweep (0 to the default maximum)
 SWEEP_MAX = 20_000        # the sweep and the paper's procedure (Arnoldi) up to this size
 SINGLE_RUN = 300_000      # above this size, timings are single runs (marked)
+CERTIFY_MAX = 1_100_000   # the certified (default) critical point up to this size
 DENSE_SIZE = ("multispan", "2k")   # dense state-space baseline (--dense) on this model
 THREAD_SIZES = (("multispan", "20k"), ("multispan", "200k"))   # --threads
 
@@ -70,8 +71,8 @@ def _warm_up(family, fo, mm, m):
     from flutterbench.cases import build_problem
     small = build_problem(family_case(family, FAMILIES[family][next(iter(FAMILIES[family]))]),
                           n_modes=m, damping_ratio=DAMPING)
-    fo.run(small, critical_only=True)
-    mm.run(small, modes=m, critical_only=True)
+    fo.run(small, critical_only=True, certify=False)
+    mm.run(small, modes=m, critical_only=True, certify=False)
 
 
 def _worker(family, label, repeats, quick, extras):
@@ -109,10 +110,13 @@ def _worker(family, label, repeats, quick, extras):
     ends = [speeds[0], speeds[-1]]
     log(f"{family} {label}: N={r['n_dofs']} assembled, {m} modes in {r['t_modes']:.2f} s")
 
-    # full-order critical point (solve only, and with its modal analysis)
-    r["t_fo_crit"], ds = median_time(lambda: fo.run(problem, critical_only=True), reps)
+    # full-order critical point (solve only, and with its modal analysis); the
+    # solvers are compared without the certificate, which is timed on its own below
+    r["t_fo_crit"], ds = median_time(
+        lambda: fo.run(problem, critical_only=True, certify=False), reps)
     r["t_fo_crit_incl_modes"], _ = median_time(
-        lambda: fo.run(problem_with(natural_modes(system, m)), critical_only=True), reps)
+        lambda: fo.run(problem_with(natural_modes(system, m)), critical_only=True,
+                       certify=False), reps)
     r["fo_crit_lus"] = work_count(ds, "factorizations")
     r["fo_fallbacks"] = int(work_count(ds, "newton_fallbacks"))
     r["fo_fallback_reason"] = ds.attrs.get("status_reason", "") if r["fo_fallbacks"] else ""
@@ -126,24 +130,35 @@ def _worker(family, label, repeats, quick, extras):
     # multimode critical point with its modal analysis (K-search; speeds [0, U_max]),
     # and its critical-only form
     r["t_mm_incl_modes"], dm = median_time(
-        lambda: mm.run(problem_with(natural_modes(system, m)), modes=m, wind_speeds=ends),
-        reps)
+        lambda: mm.run(problem_with(natural_modes(system, m)), modes=m, wind_speeds=ends,
+                       certify=False), reps)
     r["t_mm_crit_incl_modes"], dmc = median_time(
         lambda: mm.run(problem_with(natural_modes(system, m)), modes=m, wind_speeds=ends,
-                       critical_only=True), reps)
+                       critical_only=True, certify=False), reps)
     r["U_mm"] = float(dm.critical_wind_speed)
     r["ratio_fo_mm"] = r["t_fo_crit_incl_modes"] / r["t_mm_incl_modes"]
 
+    # the default critical point: certified (the extra natural modes up to 4 x f_T1 and
+    # the K-search over every branch of them), single run on a fresh problem
+    if r["n_dofs"] <= CERTIFY_MAX:
+        t = time.perf_counter()
+        dc = fo.run(problem_with(modes), critical_only=True)
+        r["t_fo_crit_certified"] = time.perf_counter() - t
+        r["certificate"] = dc.attrs.get("certificate_status", "")
+        r["certificate_basis"] = dc.attrs.get("certificate_basis", "")
+        r["U_certified"] = float(dc.critical_wind_speed)
+
     # memory: numpy/Python allocations of one critical-point solve (tracemalloc)
     tracemalloc.start()
-    fo.run(problem, critical_only=True)
+    fo.run(problem, critical_only=True, certify=False)
     r["traced_peak_mb_fo_crit"] = tracemalloc.get_traced_memory()[1] / 2**20
     tracemalloc.stop()
 
     # the sweep that fills the Dataset, and the paper's procedure (Arnoldi/Brent)
     if r["n_dofs"] <= SWEEP_MAX:
         t = time.perf_counter()
-        sw = fo.run(problem, wind_speeds=np.linspace(speeds[0], speeds[-1], SWEEP_SPEEDS))
+        sw = fo.run(problem, wind_speeds=np.linspace(speeds[0], speeds[-1], SWEEP_SPEEDS),
+                    certify=False)
         r["t_fo_sweep"] = time.perf_counter() - t
         r["U_sweep"] = float(sw.critical_wind_speed)
         r["sweep_lus"] = work_count(sw, "factorizations")
@@ -152,7 +167,7 @@ def _worker(family, label, repeats, quick, extras):
         if np.isfinite(r["U_fast"]):
             t = time.perf_counter()
             pl = fo.run(problem, wind_speeds=np.linspace(speeds[0], speeds[-1], SWEEP_SPEEDS),
-                        modes=[r["mode_fast"]], eigensolver="arnoldi")
+                        modes=[r["mode_fast"]], eigensolver="arnoldi", certify=False)
             r["t_plain_mode"] = time.perf_counter() - t
             r["U_plain"] = float(pl.critical_wind_speed)
     for k in ("U_sweep", "U_plain", "U_mm"):
@@ -261,6 +276,8 @@ COLUMNS = [  # key, header, format
     ("fo_fallbacks", "Newton fallbacks", "{:d}"),
     ("t_fo_sweep", "FO sweep (1 run) s", "{:.2f}"),
     ("sweep_fallbacks", "sweep fallbacks", "{:d}"),
+    ("t_fo_crit_certified", "FO crit. + modes + certificate (default) s", "{:.2f}"),
+    ("certificate", "certificate", "{}"),
     ("peak_rss_mb", "peak RSS MB", "{:.0f}"),
 ]
 AGREE = [

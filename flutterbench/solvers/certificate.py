@@ -40,7 +40,7 @@ MARGIN = 0.01
 #: the certificate uses at least this many times the modes the solver used
 ENLARGE = 1.5
 #: K grid of the certificate's K-search
-N_K = 150
+N_K = 100
 
 
 @dataclass(frozen=True)

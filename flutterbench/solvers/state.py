@@ -4,6 +4,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import brentq
 
 
 @dataclass(frozen=True)
@@ -36,3 +37,39 @@ def crossed(a, b, tol: float = 1e-9) -> bool:
     ok = (a.converged and b.converged and not a.overdamped and not b.overdamped
           and a.lam.imag > 0 and b.lam.imag > 0)
     return bool(ok and a.damping_ratio >= -tol and b.damping_ratio < -tol)
+
+
+def brent_onset(advance, a, b, xtol, maxiter=200):
+    """The onset between a stable state a and an unstable state b of one
+    mode, by Brent's method on Re(lambda)(U), each evaluation ``advance(a, U)``
+    (the mode continued from a to U).  A neutral a (e.g. U = 0 undamped)
+    moves the bracket's lower end just inside it.
+
+    Parameters
+    ----------
+    advance : callable ``(state, U) -> state``
+    a, b : states with ``U`` and ``lam``
+    xtol : float, m/s
+
+    Returns
+    -------
+    state at the onset
+    """
+    cache = {}
+
+    def g(U):
+        if U == a.U:
+            return a.lam.real
+        if U == b.U:
+            return b.lam.real
+        s = advance(a, U)
+        cache[U] = s
+        return s.lam.real
+
+    lo = a.U
+    if a.lam.real >= 0:
+        lo = a.U + 1e-6 * (b.U - a.U)
+        if g(lo) >= 0:
+            return cache.get(lo, a)
+    U = brentq(g, lo, b.U, xtol=xtol, rtol=1e-12, maxiter=maxiter)
+    return cache.get(U) or advance(a, U)

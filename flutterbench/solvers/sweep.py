@@ -42,10 +42,8 @@ import logging
 import warnings
 
 import numpy as np
-from scipy.optimize import brentq
-
 from .base import Outcome, Solver
-from .state import State, crossed  # noqa: F401  (part of the template's API)
+from .state import State, brent_onset, crossed  # noqa: F401  (State: the template's API)
 
 log = logging.getLogger(__name__)
 
@@ -93,30 +91,18 @@ class SweepSolver(Solver):
         return self.crossing_tol
 
     def _onset(self, ctx, a, b):
-        """Brent's method on Re(lambda) between a (stable) and b (unstable)."""
-        cache = {}
-
-        def g(U):
-            if U == a.U:
-                return a.lam.real
-            if U == b.U:
-                return b.lam.real
-            s = self._advance(ctx, a, U)
-            cache[U] = s
-            if not s.converged:
+        """Brent's method on Re(lambda) between a (stable) and b (unstable);
+        None if a point on the way did not converge."""
+        def advance(s, U):
+            new = self._advance(ctx, s, U)
+            if not new.converged:
                 raise _Failed(U)
-            return s.lam.real
+            return new
 
-        lo = a.U
         try:
-            if a.lam.real >= 0:     # neutral at a (e.g. U = 0 undamped): move inside
-                lo = a.U + 1e-6 * (b.U - a.U)
-                if g(lo) >= 0:
-                    return cache.get(lo, a)
-            U = brentq(g, lo, b.U, xtol=1e-10 * max(1.0, b.U), rtol=1e-12, maxiter=200)
+            return brent_onset(advance, a, b, 1e-10 * max(1.0, b.U))
         except _Failed:
             return None
-        return cache.get(U) or self._advance(ctx, a, U)
 
     @classmethod
     def supports_critical_only(cls) -> bool:

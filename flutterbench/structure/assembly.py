@@ -260,6 +260,12 @@ def _drop_empty(T, K, M):
     return T[:, idx].tocsr(), Kr[idx][:, idx], Mr[idx][:, idx], keep
 
 
+#: lowest eigenvalue of the diagonally scaled stiffness below which the
+#: structure is a mechanism (round-off level; a 3 km beam of 0.5 m elements
+#: has about 1e-13)
+MECHANISM_EIGENVALUE = 1e-14
+
+
 def check_mechanism(K, structure: Structure, dofs, tol=1e-10):
     """Raise :class:`MechanismError` if the reduced stiffness is singular,
     :class:`UnstableStructureError` if it is indefinite (a buckled prestress).
@@ -305,19 +311,22 @@ def check_mechanism(K, structure: Structure, dofs, tol=1e-10):
             raise UnstableStructureError(unstable_message(structure, negative))
     except RuntimeError:  # "Factor is exactly singular"
         singular = True
-    if singular:
-        raise MechanismError(
-            f"the structure {structure.name!r} is a mechanism after supports are applied: "
-            f"{_free_motion(Ks, dofs)}; add supports or stiffness")
+    if not singular:
+        return
+    # a small pivot is also what a finely meshed beam gives (the conditioning
+    # of K grows like (L/h)^4): a mechanism's lowest eigenvalue of the scaled
+    # stiffness is at round-off, a fine beam's about pi^4 (h/L)^4
+    near = _near_null(Ks)
+    if near[0][0] > MECHANISM_EIGENVALUE:
+        return
+    raise MechanismError(
+        f"the structure {structure.name!r} is a mechanism after supports are applied: "
+        f"{_free_motion(Ks, dofs, near=near)}; add supports or stiffness")
 
 
-def _free_motion(Ks, dofs, k=6):
-    """Describe the null space of a singular, diagonally scaled stiffness.
-
-    Block inverse iteration on ``Ks + 1e-8 I`` finds the near-null vectors;
-    the message names their number, dominant components and the node that
-    moves most.
-    """
+def _near_null(Ks, k=6):
+    """Lowest eigenvalues (k,) and vectors (n, k) of a diagonally scaled
+    stiffness, by block inverse iteration on ``Ks + 1e-8 I``."""
     n = Ks.shape[0]
     k = min(k, n)
     lu = spla.splu((Ks + 1e-8 * sp.identity(n, format="csc")).tocsc(), permc_spec="COLAMD")
@@ -325,7 +334,18 @@ def _free_motion(Ks, dofs, k=6):
     for _ in range(4):
         X, _r = np.linalg.qr(lu.solve(X))
     lam, W = np.linalg.eigh(X.T @ (Ks @ X))
-    null = X @ W[:, lam < 1e-9] if np.any(lam < 1e-9) else X @ W[:, :1]
+    return lam, X @ W
+
+
+def _free_motion(Ks, dofs, k=6, near=None):
+    """Describe the null space of a singular, diagonally scaled stiffness.
+
+    Block inverse iteration on ``Ks + 1e-8 I`` finds the near-null vectors;
+    the message names their number, dominant components and the node that
+    moves most.
+    """
+    lam, V = _near_null(Ks, k) if near is None else near
+    null = V[:, lam < 1e-9] if np.any(lam < 1e-9) else V[:, :1]
     comp = np.asarray(dofs) % 6
     share = np.bincount(comp, weights=(null**2).sum(axis=1), minlength=6)
     share /= share.sum()

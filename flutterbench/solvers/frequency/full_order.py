@@ -6,10 +6,10 @@ from dataclasses import dataclass
 from ..base import choice, number
 from ..energy import energy_shares
 from ..registry import register
-from ..sweep import SweepSolver
 from .critical import flutter_point_states
 from .physical import PhysicalBasis
-from .tracking import IterationOptions, TrackState, advance, iterate_frequency, locate_onset
+from .iteration import FrequencyIteration
+from .tracking import IterationOptions
 
 EIGENSOLVERS = ("newton", "arnoldi")
 
@@ -23,7 +23,7 @@ class _Context:
 
 
 @register
-class FullOrderSolver(SweepSolver):
+class FullOrderSolver(FrequencyIteration):
     """Damped complex eigenvalues of the full FE model with aeroelastic
     stiffness and damping matrices (Eq. 7/11), swept over wind speed with
     frequency iteration per mode (section 3, steps 1-6), tracked by the
@@ -89,24 +89,6 @@ class FullOrderSolver(SweepSolver):
             raise ValueError(f"stop_at_flutter must be True or False, got {stop_at_flutter!r}")
         return _Context(PhysicalBasis(problem), opts, stop_at_flutter,
                         energy_shares(problem.system))
-
-    def _start(self, ctx, j):
-        lam, vec = ctx.basis.initial(j)
-        return TrackState(0.0, lam, vec)
-
-    def _advance(self, ctx, state, U):
-        if U == 0.0:
-            return iterate_frequency(ctx.basis, 0.0, state, ctx.opts)
-        return advance(ctx.basis, state, U, ctx.opts)
-
-    def _onset(self, ctx, a, b):
-        return locate_onset(ctx.basis, a, b, ctx.opts)
-
-    def _correlation(self, ctx, x, y):
-        return ctx.basis.correlation(x, y)
-
-    def _energy(self, ctx, V):
-        return ctx.energy(V)
 
     def _stop_at_flutter(self, ctx):
         return ctx.stop_at_flutter

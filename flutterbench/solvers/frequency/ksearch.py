@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
-from scipy.optimize import brentq
+from scipy.optimize import brentq, linear_sum_assignment
 
 from .tracking import correlation
 
@@ -154,13 +154,24 @@ def _match(w, Q, ref_vec, ref_w):
 
 def _match_many(w, Q, refs, ref_w):
     """:func:`_match` for several branches at once: indices (b,) and the
-    Eq. (15) correlations of the picks (b,); refs has shape (b, m)."""
+    Eq. (15) correlations of the picks (b,); refs has shape (b, m).
+
+    The picks are an assignment (``scipy.optimize.linear_sum_assignment`` on
+    the scores): two branches never continue onto the same eigenvalue, which
+    near a cluster of close modes would make them jump together onto one
+    branch (and report its crossing several times)."""
     num = np.abs(np.conj(refs) @ Q) ** 2                          # (b, r)
     den = (np.einsum("bi,bi->b", np.conj(refs), refs).real[:, None]
            * np.einsum("ij,ij->j", np.conj(Q), Q).real[None, :])
     c = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
     dist = np.abs(w[None, :] - ref_w[:, None]) / np.maximum(np.abs(ref_w), 1e-300)[:, None]
-    pick = np.argmax(c - 1e-3 * dist, axis=1)
+    score = c - 1e-3 * dist
+    if score.shape[0] <= score.shape[1]:
+        rows, cols = linear_sum_assignment(-score)
+        pick = np.empty(score.shape[0], int)
+        pick[rows] = cols
+    else:
+        pick = np.argmax(score, axis=1)
     return pick, c[np.arange(len(pick)), pick]
 
 
@@ -180,8 +191,9 @@ def track_branches(model: ReducedModel, K_grid, start_modes, min_correlation=0.8
     """Follow each natural mode's branch over a descending K grid.
 
     A step over which a branch's shape correlates below ``min_correlation``
-    is refined with two intermediate reduced frequencies; the eigen-solutions
-    there are shared by every branch that needs them."""
+    is refined with two intermediate reduced frequencies: Newton's method
+    from the branch's last eigenpair where it keeps the shape, else a dense
+    solve (shared by every branch that needs it)."""
     K_grid = np.asarray(K_grid, float)
     cache = {}
 
@@ -209,10 +221,17 @@ def track_branches(model: ReducedModel, K_grid, start_modes, min_correlation=0.8
                 # refine between the last K and this one
                 sub = np.geomspace(br.K[-1], K, 4)[1:-1]
                 for Ks in sub:
-                    ws, Qs = solve(Ks)
-                    k = _match(ws, Qs, br.Q[-1], br.w[-1])
-                    if k is not None:
-                        br.K.append(Ks); br.w.append(ws[k]); br.Q.append(Qs[:, k])
+                    hit = refine_eig(model, Ks, br.w[-1], br.Q[-1])
+                    if hit is not None and hit[0].real > 0 and \
+                            correlation(br.Q[-1], hit[1]) >= min_correlation:
+                        wk, qk = hit           # the continuation keeps the shape
+                    else:
+                        ws, Qs = solve(Ks)
+                        k = _match(ws, Qs, br.Q[-1], br.w[-1])
+                        if k is None:
+                            continue
+                        wk, qk = ws[k], Qs[:, k]
+                    br.K.append(Ks); br.w.append(wk); br.Q.append(qk)
                 i = _match(w, Q, br.Q[-1], br.w[-1])
             br.K.append(K); br.w.append(w[i]); br.Q.append(Q[:, i])
     for br in branches:
@@ -347,10 +366,20 @@ def _root(model, K_lo, K_hi, ref_v, ref_w, value, xtol):
         fa, fb = f(K_lo), f(K_hi)
         if np.sign(fa) == np.sign(fb):
             continue
-        Kc = brentq(f, K_lo, K_hi, xtol=xtol, rtol=1e-14)
+        try:
+            Kc = brentq(f, K_lo, K_hi, xtol=xtol, rtol=1e-14, maxiter=60)
+        except RuntimeError:          # no convergence: a jump, not a root
+            continue
         wc, qc = near(Kc)
+        # a sign change across a jump between branches is not a root
+        if abs(f(Kc)) > 1e-6 * max(abs(fa), abs(fb)):
+            continue
         return Kc, wc, qc
     return None
+
+
+#: a grid step whose shapes correlate below this is a jump between branches
+JUMP_CORRELATION = 0.5
 
 
 def branch_onset_state(model: ReducedModel, br: Branch, xtol=1e-12, tol=1e-9):
@@ -363,6 +392,8 @@ def branch_onset_state(model: ReducedModel, br: Branch, xtol=1e-12, tol=1e-9):
     im = br.w.imag
     for i in range(len(im) - 1):
         if im[i] > 0 and im[i + 1] < -tol * abs(br.w[i + 1]):
+            if correlation(br.Q[i], br.Q[i + 1]) < JUMP_CORRELATION:
+                continue       # the branch jumped onto another one here: not an onset
             hit = _onset_newton(model, br, i)
             if hit is None:
                 hit = _root(model, br.K[i + 1], br.K[i], br.Q[i], br.w[i],

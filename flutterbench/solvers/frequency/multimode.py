@@ -7,9 +7,9 @@ from ..base import choice, number
 from ..energy import energy_shares
 from ..reduced_frequency import Reduced, ReducedFrequencySolver
 from ..registry import register
-from ..sweep import SweepSolver
 from .modal import ModalBasis
-from .tracking import IterationOptions, TrackState, advance, iterate_frequency, locate_onset
+from .iteration import FrequencyIteration
+from .tracking import IterationOptions
 
 ALGORITHMS = ("k-search", "iteration")
 
@@ -24,7 +24,7 @@ class _Context:
 
 
 @register
-class MultimodeSolver(ReducedFrequencySolver, SweepSolver):
+class MultimodeSolver(ReducedFrequencySolver, FrequencyIteration):
     """Modal superposition over natural modes ("M-S method").
 
     The basis (``modes``) defaults to every natural mode of the problem,
@@ -32,7 +32,7 @@ class MultimodeSolver(ReducedFrequencySolver, SweepSolver):
     ``algorithm='k-search'`` (default) is the single-parameter search over
     K = B w / U of :class:`~..reduced_frequency.ReducedFrequencySolver`;
     ``'iteration'`` is the full-order procedure (frequency iteration per mode
-    and speed) on the modal basis, through :class:`~..sweep.SweepSolver`.
+    and speed) on the modal basis (:class:`.iteration.FrequencyIteration`).
     """
 
     name = "multimode"
@@ -70,7 +70,7 @@ class MultimodeSolver(ReducedFrequencySolver, SweepSolver):
         if ctx.algorithm == "iteration":
             if job.critical_only:
                 raise ValueError("critical_only=True needs algorithm='k-search'")
-            return SweepSolver._compute(self, ctx, job)
+            return FrequencyIteration._compute(self, ctx, job)
         return ReducedFrequencySolver._compute(self, ctx, job)
 
     def _shows_progress(self, ctx):
@@ -78,32 +78,13 @@ class MultimodeSolver(ReducedFrequencySolver, SweepSolver):
 
     def _confirm(self, ctx, job, candidate):
         if ctx.algorithm == "iteration":
-            return SweepSolver._confirm(self, ctx, job, candidate)
+            return FrequencyIteration._confirm(self, ctx, job, candidate)
         return ReducedFrequencySolver._confirm(self, ctx, job, candidate)
 
     # -------------------------------------------------- k-search hook
     def _reduced_model(self, ctx, job):
         b = ctx.basis
         return Reduced(b.reduced_model(), b.Phi, list(range(b.m)), ctx.n_k)
-
-    # -------------------------------------------------- iteration hooks
-    def _start(self, ctx, j):
-        lam, vec = ctx.basis.initial(j)
-        return TrackState(0.0, lam, vec)
-
-    def _advance(self, ctx, state, U):
-        if U == 0.0:
-            return iterate_frequency(ctx.basis, 0.0, state, ctx.opts)
-        return advance(ctx.basis, state, U, ctx.opts)
-
-    def _onset(self, ctx, a, b):
-        return locate_onset(ctx.basis, a, b, ctx.opts)
-
-    def _correlation(self, ctx, x, y):
-        return ctx.basis.correlation(x, y)
-
-    def _energy(self, ctx, V):
-        return ctx.energy(V)
 
     def _counters(self, ctx):
         return {"eigen_solves": ctx.basis.n_solves}

@@ -26,9 +26,7 @@ import logging
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq
-
-from ..state import State
+from ..state import State, brent_onset
 
 log = logging.getLogger(__name__)
 
@@ -141,23 +139,5 @@ def locate_onset(basis, a: TrackState, b: TrackState, opts: IterationOptions,
             return s
         log.info("Newton flutter point failed between U=%.6g and %.6g; Brent's method",
                  a.U, b.U)
-    cache = {}
-
-    def g(U):
-        if U == a.U:
-            return a.lam.real
-        if U == b.U:
-            return b.lam.real
-        s = advance(basis, a, U, opts)
-        cache[U] = s
-        return s.lam.real
-
-    ga = a.lam.real
-    lo = a.U
-    if ga >= 0:  # neutral at a (e.g. U = 0 undamped): move inside the bracket
-        lo = a.U + 1e-6 * (b.U - a.U)
-        if g(lo) >= 0:
-            return cache.get(lo, a)
-    U = brentq(g, lo, b.U, xtol=xtol * max(1.0, b.U), rtol=1e-12, maxiter=100)
-    s = cache.get(U) or advance(basis, a, U, opts)
-    return s
+    return brent_onset(lambda s, U: advance(basis, s, U, opts), a, b,
+                       xtol * max(1.0, b.U), maxiter=100)
