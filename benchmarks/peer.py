@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import time
 import subprocess
 import sys
 from pathlib import Path
@@ -86,11 +87,18 @@ def study(repeats, out):
     out.mkdir(parents=True, exist_ok=True)
     for case, m in MODELS:
         problem = build_problem(case, n_modes=m, damping_ratio=DAMPING)
-        mm.run(problem, modes=m)                                     # warm-up
+        mm.run(problem, modes=m, certify=False)                      # warm-up
         r = {"case": case, "modes": m, "n_dofs": problem.system.n_dofs}
-        r["t_mm"], ds = median_time(lambda: mm.run(problem, modes=m), repeats)
-        r["t_mm_crit"], dc = median_time(lambda: mm.run(problem, modes=m, critical_only=True),
-                                         repeats)
+        # like for like with the peer (which has no certificate): without it; the
+        # certified default is timed on its own, once, on a fresh problem
+        r["t_mm"], ds = median_time(lambda: mm.run(problem, modes=m, certify=False), repeats)
+        r["t_mm_crit"], dc = median_time(
+            lambda: mm.run(problem, modes=m, critical_only=True, certify=False), repeats)
+        fresh = build_problem(case, n_modes=m, damping_ratio=DAMPING)
+        t0 = time.perf_counter()
+        dcert = mm.run(fresh, modes=m)
+        r["t_mm_certified"] = time.perf_counter() - t0
+        r["certificate"] = dcert.attrs.get("certificate_status", "")
         r["U_mm"], r["f_mm"] = float(ds.critical_wind_speed), float(ds.critical_frequency)
         r["U_mm_crit"] = float(dc.critical_wind_speed)
         if peer_available():
@@ -101,6 +109,7 @@ def study(repeats, out):
                      wawi_speeds=p["n_speeds"])
             r["ratio_wawi_mm"] = r["t_wawi"] / r["t_mm"]
             r["ratio_wawi_mm_crit"] = r["t_wawi"] / r["t_mm_crit"]
+            r["ratio_wawi_mm_certified"] = r["t_wawi"] / r["t_mm_certified"]
             r["rel_U_wawi"] = abs(r["U_wawi"] / r["U_mm"] - 1)
         rows.append(r)
         print(json.dumps(r), file=sys.stderr, flush=True)
@@ -112,6 +121,8 @@ PEER_COLUMNS = [
     ("t_mm", "multimode s", "{:.3f}"), ("t_mm_crit", "multimode crit.-only s", "{:.3f}"),
     ("t_wawi", "wawi s", "{:.3f}"), ("ratio_wawi_mm", "wawi / multimode", "{:.1f}"),
     ("ratio_wawi_mm_crit", "wawi / MM crit.", "{:.1f}"),
+    ("t_mm_certified", "multimode + certificate (default) s", "{:.3f}"),
+    ("ratio_wawi_mm_certified", "wawi / MM + certificate", "{:.1f}"),
     ("U_mm", "U_cr multimode m/s", "{:.4f}"), ("U_wawi", "U_cr wawi m/s", "{:.4f}"),
     ("rel_U_wawi", "rel. diff", "{:.1e}"), ("wawi_speeds", "wawi speeds", "{:d}"),
 ]

@@ -2,13 +2,17 @@
 
 Layers (each imports only from the ones before it)::
 
-    structure -> aero -> problem -> results -> solvers -> cases -> harness, cli
+    structure -> aero -> band, problem -> results -> solvers -> cases
+              -> harness, studies, cli
 
-``structure`` (elements, assembly, modes) knows nothing of wind; ``aero``
-(flutter derivatives, aeroelastic matrices) builds on a structure;
-``problem`` bundles them for a solver; ``results`` is the result schema;
-``solvers`` solve a problem; ``cases`` are the bridges and the case-file
-loader, and build problems; ``harness`` and the command line sit on top.
+``structure`` (elements, assembly, modes, imported models) knows nothing of
+wind; ``aero`` (flutter derivatives, stations, aeroelastic matrices) builds
+on a structure; ``band`` chooses the natural modes a flutter analysis needs
+and ``problem`` bundles everything for a solver; ``results`` is the result
+schema; ``solvers`` solve a problem; ``cases`` are the bridges, the
+case-file loader and the model importers, and build problems; ``harness``
+(the paper's tables), ``studies`` (grids and Monte Carlo on Dask) and the
+command line sit on top.
 The top-level functions (:mod:`.api`) are the short way in::
 
     import flutterbench as fb
