@@ -17,10 +17,13 @@ mode.  So the default basis is chosen by frequency, not by count:
   branch flutters below a solver's answer.
 
 A torsion-dominated deck mode has its largest share of the deck's kinetic
-energy in rotation about the deck axis and at least
-:data:`~flutterbench.structure.modes.MIN_DECK_FRACTION` of its kinetic
-energy in the deck (its label ends in ``T``).  A model without one (a cable,
-a frame without torsion) gets its lowest :data:`MIN_MODES` modes.
+energy in rotation about the deck axis, and at least
+:data:`TORSION_DECK_SHARE` of its whole kinetic energy is the deck's
+torsion.  (Not its label: on a suspension bridge the torsional deck mode
+moves the cables too, and a refined model can put less than half of its
+kinetic energy in the deck, which labels it by the cables.)  A model
+without one (a cable, a frame without torsion) gets its lowest
+:data:`MIN_MODES` modes.
 """
 from __future__ import annotations
 
@@ -35,6 +38,8 @@ CERTIFICATE_FACTOR = 4.0
 MIN_MODES = 10
 #: largest number of natural modes computed to find the band
 MAX_MODES = 400
+#: least share of a mode's kinetic energy in deck torsion for a torsional deck mode
+TORSION_DECK_SHARE = 0.25
 
 
 @dataclass(frozen=True)
@@ -67,8 +72,13 @@ class Band:
 
 
 def first_torsion_mode(modes: Modes):
-    """0-based index of the lowest torsion-dominated deck mode, or None."""
-    return next((k for k, lab in enumerate(modes.labels) if lab.split("-")[-1] == "T"), None)
+    """0-based index of the lowest torsion-dominated deck mode, or None
+    (see the module docstring)."""
+    share = np.asarray(modes.energy_share)
+    torsion = (np.argmax(share, axis=1) == 2) & (
+        np.asarray(modes.deck_fraction) * share[:, 2] >= TORSION_DECK_SHARE)
+    hits = np.flatnonzero(torsion)
+    return int(hits[0]) if len(hits) else None
 
 
 def available_modes(system: AssembledSystem) -> int:

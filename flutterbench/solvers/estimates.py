@@ -49,18 +49,28 @@ def section_properties(problem):
 
 
 def fundamental_pair(modes):
-    """0-based indices of the first vertical and the first torsional mode
-    (the vertical one with the same symmetry as the torsional one when there
-    is one), or None."""
-    kinds = [lab.split("-")[1] if "-" in lab else lab for lab in modes.labels]
-    t = next((i for i, k in enumerate(kinds) if k == "T"), None)
+    """0-based indices of the first vertical and the first torsional deck
+    mode (the vertical one with the same symmetry as the torsional one when
+    there is one), or None.
+
+    A mode is a vertical (torsional) deck mode when vertical (torsional)
+    motion has the largest share of the deck's kinetic energy and at least
+    :data:`~flutterbench.band.TORSION_DECK_SHARE` of the mode's whole kinetic
+    energy is that deck motion (:func:`flutterbench.band.first_torsion_mode`).
+    """
+    from ..band import TORSION_DECK_SHARE, first_torsion_mode
+    t = first_torsion_mode(modes)
     if t is None:
         return None
-    side = modes.labels[t].split("-")[0]
-    v = next((i for i, lab in enumerate(modes.labels) if lab == f"{side}-V"), None)
-    if v is None:
-        v = next((i for i, k in enumerate(kinds) if k == "V"), None)
-    return None if v is None else (v, t)
+    share = np.asarray(modes.energy_share)
+    vertical = (np.argmax(share, axis=1) == 0) & (
+        np.asarray(modes.deck_fraction) * share[:, 0] >= TORSION_DECK_SHARE)
+    cands = np.flatnonzero(vertical)
+    if not len(cands):
+        return None
+    sym = np.asarray(modes.symmetry)
+    same = [int(v) for v in cands if np.isfinite(sym[t]) and np.sign(sym[v]) == np.sign(sym[t])]
+    return (same[0] if same else int(cands[0])), t
 
 
 def estimates(problem) -> dict:

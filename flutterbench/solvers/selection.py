@@ -9,13 +9,13 @@ from 1):
   - ``"basis"`` (multimode): every natural mode of the problem, which by
     default is the flutter band (:mod:`flutterbench.band`);
   - ``"tracked"`` (full-order, time-domain): the modes of the problem that
-    the self-excited forces act on: deck modes (at least
-    :data:`~flutterbench.structure.modes.MIN_DECK_FRACTION` of the kinetic
-    energy in the deck) with at least :data:`MIN_AERO_SHARE` of the deck's
-    kinetic energy in vertical and torsional motion, or any deck mode when
-    the derivative set has lateral terms (H5, H6, A5, A6, P1-P6).  Cable,
-    tower and purely lateral modes stay in the certificate's modal basis,
-    which checks every branch;
+    the self-excited forces act on: at least :data:`MIN_AERO_SHARE` of the
+    mode's whole kinetic energy is vertical or torsional motion of the deck
+    (lateral motion too when the derivative set has lateral terms: H5, H6,
+    A5, A6, P1-P6).  Cable, tower and purely lateral modes stay in the
+    certificate's modal basis, which checks every branch.  (Not the labels:
+    a suspension bridge's torsional mode moves its cables too, and a refined
+    model can put less than half of its energy in the deck);
   - ``"pair"`` (two-mode): the fundamental vertical-torsional pair.
 
 - an int ``n``: the first n natural modes;
@@ -32,12 +32,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..aero.conventions import DERIVATIVE_NAMES
-from ..structure.modes import MIN_DECK_FRACTION
 from .estimates import fundamental_pair
 
-#: share of a deck mode's kinetic energy in vertical and torsional motion
-#: above which full-order tracks it by default
-MIN_AERO_SHARE = 0.05
+#: share of a mode's kinetic energy in vertical and torsional motion of the
+#: deck above which full-order tracks it by default
+MIN_AERO_SHARE = 0.1
 _LATERAL = [j for j, n in enumerate(DERIVATIVE_NAMES) if n[0] == "P" or n[1] in "56"]
 
 
@@ -88,13 +87,12 @@ def tracked_modes(problem):
     """0-based modes full-order tracks by default, and the rule in words."""
     m = problem.modes
     lateral = has_lateral_aerodynamics(problem.aero.derivatives)
-    share = m.energy_share[:, 0] + m.energy_share[:, 2]
-    deck = m.deck_fraction >= MIN_DECK_FRACTION
-    keep = deck & ((share >= MIN_AERO_SHARE) | lateral)
+    share = m.energy_share[:, 0] + m.energy_share[:, 2] + (m.energy_share[:, 1] if lateral
+                                                             else 0.0)
+    keep = np.asarray(m.deck_fraction) * share >= MIN_AERO_SHARE
     idx = [int(j) for j in np.flatnonzero(keep)]
-    what = ("every deck mode (the derivatives have lateral terms)" if lateral else
-            f"the deck modes with >= {MIN_AERO_SHARE:g} of their deck energy vertical or "
-            f"torsional")
+    what = (f"the modes with >= {MIN_AERO_SHARE:g} of their kinetic energy in "
+            f"{'vertical, lateral' if lateral else 'vertical'} and torsional deck motion")
     if not idx:
         idx = list(range(m.n_modes))
         what = "every natural mode (none is a deck mode with vertical or torsional motion)"

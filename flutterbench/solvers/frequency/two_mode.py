@@ -170,8 +170,8 @@ APPROXIMATIONS = ("exact", "jones")
 
 def check_pair(modes, v, t):
     """ValueError unless natural mode v is vertical and t torsional (by the
-    dominant share of the deck's kinetic energy, as their labels)."""
-    kinds = [lab.split("-")[-1] for lab in modes.labels]
+    dominant share of the deck's kinetic energy)."""
+    kinds = np.array(["V", "L", "T", "LS"])[np.argmax(np.asarray(modes.energy_share), axis=1)]
     bad = []
     if kinds[v] != "V":
         bad.append(f"mode {v + 1} ({modes.labels[v]}) is not a vertical deck mode")
