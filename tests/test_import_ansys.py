@@ -99,7 +99,7 @@ def full_order(problem):
 
 def test_flutter_full_order_vs_multimode(problem, full_order):
     """Multimode on 10 modes vs full-order on all 900 DOFs: they differ by the
-    modal truncation (measured 7.7e-5 in speed, 1.1e-3 in frequency; the
+    modal truncation (measured 8.3e-5 in speed, 1.1e-3 in frequency; the
     stations' forces on the solid excite local deformation that only the
     high modes carry, and 20 or 40 modes do no better), not by the mapping
     (next test)."""
