@@ -16,7 +16,8 @@ from .cli_options import (check_output, damping_options, derivative_options, mod
 
 @command("solvers", "list the registered flutter solvers")
 def _solvers(p):
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true",
+                   help="print JSON (name, description, basis, options)")
 
     def run(args):
         from .solvers import available_solvers
@@ -182,7 +183,7 @@ def _reproduce(p):
                    help="layout of the --derivatives files (default named)")
     p.add_argument("--derivative-convention", choices=("full-width", "half-width", "paper"),
                    help="normalisation of the --derivatives files' values")
-    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     def run(args):
         from .harness.reproduce import check_derivative_overrides, reproduce
