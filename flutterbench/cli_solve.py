@@ -76,7 +76,7 @@ def _solve(p):
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--critical-only", action="store_true",
                    help="compute only the critical point (full-order: modal estimate, Newton "
-                        "flutter point and a two-speed bracket; multimode: the K-search "
+                        "flutter point and a two-speed bracket; multimode, two-mode: the K-search "
                         "without its per-speed table)")
 
     def run(args):
