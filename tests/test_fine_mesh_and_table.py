@@ -214,3 +214,16 @@ def test_multimode_critical_only(modal_case1):
     with pytest.raises(ValueError, match="critical_only"):
         solve(problem, "multimode", modes=10, wind_speeds=U, critical_only=True,
               algorithm="iteration")
+
+
+def test_critical_only_certificate_basis_is_that_of_the_full_run():
+    """The certificate enlarges the modes the solver *used* (ENLARGE x), also
+    with ``critical_only=True``, whose result holds only the critical branch:
+    it used to be given that one column and checked a smaller basis."""
+    problem = build_problem("case1", n_modes=20)
+    U = np.linspace(0.0, 200.0, 21)
+    full = solve(problem, "multimode", modes=16, wind_speeds=U)
+    crit = solve(problem, "multimode", modes=16, wind_speeds=U, critical_only=True)
+    assert full.attrs["certificate_basis"].startswith("24 ")
+    assert crit.attrs["certificate_basis"] == full.attrs["certificate_basis"]
+    assert float(crit.critical_wind_speed) == float(full.critical_wind_speed)

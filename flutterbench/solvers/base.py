@@ -356,7 +356,8 @@ class Solver:
         """Run the certificate; adopt a confirmed lower flutter (default modes
         only), else report it."""
         problem = job.problem
-        cert = _certificate.certify(problem, job.wind_speeds, crit, len(out.columns))
+        # the modes the solver used (a critical-only outcome holds one column)
+        cert = _certificate.certify(problem, job.wind_speeds, crit, len(job.modes))
         cand = cert.lowest_below
         if cand is None:
             return cert, crit
