@@ -4,8 +4,8 @@
 disturbance of one natural mode with the aerodynamics at a given frequency
 (:meth:`ModeCheck.integrate`) and continues the check along a sweep with the
 frequency taken from the frequency-domain iteration or from the response
-itself (:meth:`ModeCheck.point`); :func:`locate_onset` finds the root of the
-measured growth rate.  The solver around them is :mod:`.time_domain`.
+itself (:meth:`ModeCheck.point`); :func:`locate_growth_onset` finds the root of
+the measured growth rate.  The solver around them is :mod:`.time_domain`.
 """
 from __future__ import annotations
 
@@ -16,7 +16,6 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from ...aero.conventions import AERO_DOFS
 from ..base import choice, number
 from ..frequency.physical import PhysicalBasis
 from .growth import METHODS, GrowthFit, fit_envelope, fit_pencil
@@ -144,12 +143,6 @@ def midspan_node(structure) -> int:
     X = structure.nodes[deck]
     s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(X, axis=0), axis=1))]
     return int(deck[np.argmin(np.abs(s - s[-1] / 2))])
-
-
-def _dof_row(system, node, axis):
-    """Reduced-DOF row giving the aerodynamic motion ``axis`` of a node."""
-    comp, sign = AERO_DOFS[axis]
-    return sign * system.T.getrow(6 * node + comp).toarray().ravel()
 
 
 class ModeCheck:

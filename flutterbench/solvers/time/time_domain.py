@@ -2,14 +2,14 @@
 
 The paper's verification of case 1 (section 4.1, Figs. 9-11): at a wind
 speed U the integrated system ``M x'' + D x' + (K - Kae) x = 0`` (D from
-:func:`~flutterbench.solvers.problem.damping_operator`: ``C - Cae`` or the
+:func:`~flutterbench.problem.damping_operator`: ``C - Cae`` or the
 modified form of Eq. 12) is released from an initial disturbance and its
 free response shows whether it decays or grows.  The self-excited forces
 depend on the response frequency, so ``Kae``, ``Cae`` are evaluated at the
 frequency w of the mode being checked:
 
 - ``frequency='eigen'`` (what the paper does): w from the full-order
-  frequency iteration at U (:func:`~.tracking.advance`, the mode tracked
+  frequency iteration at U (:func:`~..frequency.tracking.advance`, the mode tracked
   from U = 0 along the sweep);
 - ``frequency='response'``: w from the response itself -- integrate with
   w0, measure the response frequency w1, repeat with w0 = w1 until
@@ -142,7 +142,7 @@ class TimeDomainSolver(SweepSolver):
             Growth-rate measurement on the modal coordinate: a matrix-pencil
             fit picking the component at the response frequency, or the
             least-squares slope of the log of the extrema (see
-            :mod:`flutterbench.solvers.growth`).
+            :mod:`flutterbench.solvers.time.growth`).
         speed_tol : float, m s-1
             Tolerance of the critical speed (Brent's method).
         growth_tol : float
