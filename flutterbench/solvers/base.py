@@ -32,9 +32,9 @@ fundamental vertical-torsional pair) and optionally ``max_modes``,
 
 ``_setup(self, problem, modes, *, <your options with defaults>) -> ctx``
     Validate your options (raise ValueError naming the option; use
-    :func:`choice` for "must be one of") and return any object: it is passed
-    back to your other hooks.  ``modes`` are the selected 0-based natural
-    modes.
+    :func:`number` for numbers and :func:`choice` for "must be one of") and
+    return any object: it is passed back to your other hooks.  ``modes`` are
+    the selected 0-based natural modes.
 
 and the hooks of your family:
 
@@ -43,7 +43,8 @@ and the hooks of your family:
   solution at speed U continued from the previous one.  The template does the
   sweep, the onset root finding, narrow instability windows and the result.
 - :class:`~.reduced_frequency.ReducedFrequencySolver` (search over the
-  reduced frequency K = B w / U): ``_reduced_model(ctx) -> ReducedModel``.
+  reduced frequency K = B w / U): ``_reduced_model(ctx, job) -> Reduced`` (the
+  :class:`~.frequency.ksearch.ReducedModel` and the shapes of its coordinates).
 - anything else: ``_compute(ctx, job) -> Outcome`` (a table of eigenvalues
   and the onsets; see :class:`Outcome`).
 

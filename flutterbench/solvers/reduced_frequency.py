@@ -9,7 +9,7 @@ K-search: branch tracking over the K grid, the first onset of every branch
 (skipped with ``critical_only=True``) and the result.  A subclass provides
 one hook:
 
-``_reduced_model(ctx) -> Reduced``
+``_reduced_model(ctx, job) -> Reduced``
     The :class:`~.frequency.ksearch.ReducedModel` and the map from its
     coordinates to the physical DOFs (for energy shares and shapes).
 """
