@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..band import CERTIFICATE_FACTOR, flutter_band
-from .frequency.ksearch import branch_dip_onset, branch_onset_state, k_grid, track_branches
+from .frequency.ksearch import k_grid, ksearch_onsets, track_branches
 from .frequency.modal import ModalBasis
 
 log = logging.getLogger(__name__)
@@ -123,23 +123,12 @@ def modal_candidates(problem, wind_speeds, natural, starts=None, n_k=N_K):
     model = basis.reduced_model()
     starts = list(range(natural.n_modes)) if starts is None else list(starts)
     branches = track_branches(model, k_grid(model, U, n_k), starts)
-    out = []
-    for j, br in zip(starts, branches):
-        hits = [h for h in (branch_onset_state(model, br), branch_dip_onset(model, br))
-                if h is not None]
-        for Kc, wc, q in hits:
-            Uc = problem.width * wc.real / Kc
-            if U[0] <= Uc <= U[-1] and wc.real > 0:
-                out.append(Candidate(float(Uc), float(wc.real), j + 1, natural.labels[j],
-                                     basis.physical(q), q))
+    # one candidate per branch: its lowest onset (dips refined)
+    out = [Candidate(float(Uc), float(wc), starts[c] + 1, natural.labels[starts[c]],
+                     basis.physical(q), q)
+           for c, (Uc, wc, q) in ksearch_onsets(model, branches, U).items()]
     out.sort(key=lambda c: c.U)
-    # one candidate per branch: its lowest onset
-    seen, unique = set(), []
-    for c in out:
-        if c.mode not in seen:
-            seen.add(c.mode)
-            unique.append(c)
-    return unique
+    return out
 
 
 def certificate_modes(problem, n_used):

@@ -327,14 +327,6 @@ def _solve_near(model, K, ref_vec, ref_w, min_correlation=0.8, exact=False):
     return w[i], Q[:, i]
 
 
-def branch_onset(model: ReducedModel, br: Branch, xtol=1e-12, tol=1e-9):
-    """First K where Im(w) of a branch goes from > 0 to < -tol |w|, refined by
-    Brent's method; returns (K, w) or None.  Neutral branches (Im w = 0 to
-    round-off, e.g. lateral modes without lateral aerodynamics) never count."""
-    hit = branch_onset_state(model, br, xtol, tol)
-    return None if hit is None else hit[:2]
-
-
 def _root(model, K_lo, K_hi, ref_v, ref_w, value, xtol):
     """K in [K_lo, K_hi] where ``value(w)`` of the branch through (ref_w,
     ref_v) vanishes, and the eigenpair there: Brent's method on the Newton
@@ -383,7 +375,9 @@ JUMP_CORRELATION = 0.5
 
 
 def branch_onset_state(model: ReducedModel, br: Branch, xtol=1e-12, tol=1e-9):
-    """As :func:`branch_onset`, with the branch's vector: (K, w, q) or None.
+    """First K where Im(w) of a branch goes from > 0 to < -tol |w|, and the
+    eigenpair there: (K, w, q) or None.  Neutral branches (Im w = 0 to
+    round-off, e.g. lateral modes without lateral aerodynamics) never count.
 
     The crossing between the two grid points that bracket it is solved by
     Newton's method on ``P(w; K) q = 0`` with w real (:func:`_onset_newton`,
@@ -664,20 +658,6 @@ def branch_table(model: ReducedModel, branches, wind_speeds):
     return w, Q, n_fallback
 
 
-def branch_onsets(model: ReducedModel, branches, wind_speeds):
-    """Onsets ``{branch index: (U_cr, w_cr)}`` within the speed range."""
-    U = np.asarray(wind_speeds, float)
-    onsets = {}
-    for j, br in enumerate(branches):
-        hit = branch_onset(model, br)
-        if hit is not None:
-            Kc, wc = hit
-            Uc = model.width * wc.real / Kc
-            if U[0] <= Uc <= U[-1]:
-                onsets[j] = (Uc, wc.real)
-    return onsets
-
-
 def k_grid(model: ReducedModel, wind_speeds, n=300):
     """Descending K grid covering the speeds for every branch."""
     U = np.asarray(wind_speeds, float)
@@ -711,7 +691,7 @@ def ksearch_table(model: ReducedModel, branches, wind_speeds):
 
 def ksearch_onsets(model: ReducedModel, branches, wind_speeds, dips=True):
     """The first onset of each branch within the speeds (refining dips of its
-    damping between grid points when ``dips``).
+    damping between grid points when ``dips``), at a positive frequency.
 
     Returns
     -------
@@ -729,12 +709,11 @@ def ksearch_onsets(model: ReducedModel, branches, wind_speeds, dips=True):
                 continue
             Kc, wc, q = hit
             Uc = model.width * wc.real / Kc
-            if U[0] <= Uc <= U[-1] and (best is None or Uc < best[0]):
+            if U[0] <= Uc <= U[-1] and wc.real > 0 and (best is None or Uc < best[0]):
                 best = (Uc, wc.real, q)
         if best is not None:
             onsets[c] = best
     return onsets
-
 
 
 def ksearch_sweep(model: ReducedModel, wind_speeds, n_k=300, table=True):
@@ -759,7 +738,8 @@ def ksearch_sweep(model: ReducedModel, wind_speeds, n_k=300, table=True):
     vecs = [[None] * m for _ in U]
     if table:
         lam, vecs, _ = ksearch_table(model, branches, U)
-    return lam, vecs, branch_onsets(model, branches, U)
+    onsets = ksearch_onsets(model, branches, U, dips=False)
+    return lam, vecs, {c: (Uc, wc) for c, (Uc, wc, _) in onsets.items()}
 
 
 #: a branch whose damping Im(w)/|w| dips below this between grid points is refined
