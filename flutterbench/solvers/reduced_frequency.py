@@ -34,13 +34,15 @@ class Reduced:
 
     ``Phi`` (N, m): physical shape of each coordinate (None: no shapes);
     ``positions``: the coordinate each result column starts from;
-    ``n_k``: points of the K grid.
+    ``n_k``: points of the K grid; ``energy``: ``fn(V)``, the deck energy
+    shares of coordinate vectors (None: :func:`~.energy.energy_shares` of ``Phi``).
     """
 
     model: ReducedModel
     Phi: np.ndarray | None
     positions: list
     n_k: int = 300
+    energy: object = None
 
 
 @dataclass(frozen=True)
@@ -84,7 +86,7 @@ class ReducedFrequencySolver(Solver):
             lam[1, 0] = onsets[0].lam        # the onset itself: real frequency, zero damping
         energy = None
         if red.Phi is not None:
-            fn = energy_shares(job.problem.system, red.Phi)
+            fn = red.energy or energy_shares(job.problem.system, red.Phi)
             energy = np.full(lam.shape + (4,), np.nan)
             for c in range(lam.shape[1]):
                 have = [i for i in range(len(U)) if vecs[i][c] is not None]

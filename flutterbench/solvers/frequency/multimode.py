@@ -84,7 +84,7 @@ class MultimodeSolver(ReducedFrequencySolver, FrequencyIteration):
     # -------------------------------------------------- k-search hook
     def _reduced_model(self, ctx, job):
         b = ctx.basis
-        return Reduced(b.reduced_model(), b.Phi, list(range(b.m)), ctx.n_k)
+        return Reduced(b.reduced_model(), b.Phi, list(range(b.m)), ctx.n_k, ctx.energy)
 
     def _counters(self, ctx):
         return {"eigen_solves": ctx.basis.n_solves}
