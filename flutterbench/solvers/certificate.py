@@ -134,7 +134,9 @@ def modal_candidates(problem, wind_speeds, natural, starts=None, n_k=N_K):
 def certificate_modes(problem, n_used):
     """The certificate's natural modes and their description."""
     ft = problem.torsion_frequency
-    if not np.isfinite(ft):
+    if not np.isfinite(ft) and problem.band is None:
+        # modes given by count, none torsional: the band's search finds T1 beyond
+        # them (a problem with a band has had that search: nothing to repeat)
         key = ("band",)
         if key not in problem._cache:
             problem._cache[key] = flutter_band(problem.system)[1]
