@@ -63,12 +63,27 @@ def run_procedure(problem, basis, wind_speeds, modes=None):
     """The paper's procedure on ``basis``: every mode tracked over the speeds
     with frequency iteration, stopping at the first onset (step 6), the onset
     by Brent's method.  Returns (critical speed m/s, eigen-solves)."""
-    from flutterbench.solvers.common import energy_function, select_modes
-    from flutterbench.solvers.frequency.tracking import IterationOptions, sweep
-    idx = select_modes(problem, modes)
-    opts = IterationOptions(eigensolver="arnoldi")
-    sw = sweep(basis, wind_speeds, idx, opts, energy_function(problem, basis),
-               stop_at_flutter=True)
-    if not sw.onsets:
+    from types import SimpleNamespace
+
+    from flutterbench.solvers.base import Job
+    from flutterbench.solvers.frequency.iteration import FrequencyIteration
+    from flutterbench.solvers.frequency.tracking import IterationOptions
+    from flutterbench.solvers.selection import select_modes
+
+    class Procedure(FrequencyIteration):
+        """The full-order sweep hooks on any basis, grid speeds only (the
+        paper's procedure has no refinement of damping dips)."""
+
+        name = "paper-procedure"
+
+        def _refine_dips(self, ctx, table, tol):
+            pass
+
+    U = np.asarray(wind_speeds, float)
+    sel = select_modes(problem, modes, "basis")
+    ctx = SimpleNamespace(basis=basis, opts=IterationOptions(eigensolver="arnoldi"))
+    job = Job(problem, U, sel.indices, sel.rule, sel.given, certify=False, critical_only=False)
+    table = Procedure()._sweep(ctx, job, U, sel.indices, progress=False, stop=True)
+    if not table.onsets:
         return float("nan"), basis.n_solves
-    return float(min(s.U for s in sw.onsets.values())), basis.n_solves
+    return float(min(s.U for s in table.onsets.values())), basis.n_solves
