@@ -71,7 +71,6 @@ def theodorsen_model(problem, v, t, approximation="exact") -> ReducedModel:
     B = problem.width
     b = B / 2
     Ghh, Gha, Gaa = coupling_integrals(problem, v, t)
-    wv, wt = problem.modes.omega[[v, t]]
 
     def aero(K):
         k = K / 2
@@ -82,11 +81,7 @@ def theodorsen_model(problem, v, t, approximation="exact") -> ReducedModel:
             [1j * b * C / k * Gha, b**2 * (1 / 8 - 0.5j / k + C / k**2 + 0.5j * C / k) * Gaa]])
         return Q.real, Q.imag
 
-    d = problem.damping
-    return ReducedModel(Mg=np.eye(2), Kg=np.diag([wv**2, wt**2]), aero=aero, width=B,
-                        alpha=0.0 if d is None else d.alpha,
-                        beta=0.0 if d is None else d.beta,
-                        modified=d is not None and d.form == "modified")
+    return _pair_model(problem, v, t, aero)
 
 
 def derivative_model(problem, v, t) -> ReducedModel:
@@ -95,7 +90,6 @@ def derivative_model(problem, v, t) -> ReducedModel:
     rho = problem.air_density
     B = problem.width
     Ghh, Gha, Gaa = coupling_integrals(problem, v, t)
-    wv, wt = problem.modes.omega[[v, t]]
     derivatives = problem.aero.derivatives
     H = [DERIVATIVE_NAMES.index(f"H{i}") for i in range(1, 5)]
     A = [DERIVATIVE_NAMES.index(f"A{i}") for i in range(1, 5)]
@@ -108,9 +102,16 @@ def derivative_model(problem, v, t) -> ReducedModel:
         Cs = q * np.array([[H1 * Ghh, B * H2 * Gha], [B * A1 * Gha, B**2 * A2 * Gaa]])
         return Ks, Cs
 
+    return _pair_model(problem, v, t, aero)
+
+
+def _pair_model(problem, v, t, aero) -> ReducedModel:
+    """The 2-DOF ReducedModel of mass-normalised modes v and t with the
+    generalised aerodynamics ``aero(K) -> (Ks, Cs)`` and the problem's damping."""
+    wv, wt = problem.modes.omega[[v, t]]
     d = problem.damping
-    return ReducedModel(Mg=np.eye(2), Kg=np.diag([wv**2, wt**2]), aero=aero, width=B,
-                        alpha=0.0 if d is None else d.alpha,
+    return ReducedModel(Mg=np.eye(2), Kg=np.diag([wv**2, wt**2]), aero=aero,
+                        width=problem.width, alpha=0.0 if d is None else d.alpha,
                         beta=0.0 if d is None else d.beta,
                         modified=d is not None and d.form == "modified")
 
