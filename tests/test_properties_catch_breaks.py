@@ -430,9 +430,8 @@ def test_lowest_flutter_catches_modes_by_count(monkeypatch, solver):
 def test_lowest_flutter_catches_unrefined_dips(monkeypatch, solver):
     """No refinement of damping dips between grid speeds (sweep) or reduced
     frequencies (K-search, certificate): the narrow window is stepped over."""
-    from flutterbench.solvers import sweep
-    monkeypatch.setattr(sweep, "DIP_ZETA", -1.0)
-    monkeypatch.setattr(ksearch, "DIP_ZETA", -1.0)
+    from flutterbench.solvers import state
+    monkeypatch.setattr(state, "DIP_ZETA", -1.0)        # read by state.is_dip for both
     assert_caught(hump_lowest, solver)
 
 

@@ -29,6 +29,46 @@ class State:
         return -self.lam.real / a if a > 0 else 0.0
 
 
+#: a damping ratio that dips below this between grid points (speeds, or
+#: reduced frequencies) is refined there by golden section
+DIP_ZETA = 0.02
+_GOLDEN = (np.sqrt(5.0) - 1) / 2
+
+
+def is_dip(z, i) -> bool:
+    """``z[i]`` is a local minimum of the damping ratios ``z`` below
+    :data:`DIP_ZETA` (strictly below its left neighbour: not a flat stretch)."""
+    eps = 1e-9 + 1e-6 * abs(z[i])
+    return bool(z[i] < DIP_ZETA and z[i] < z[i - 1] - eps and z[i] <= z[i + 1] + eps)
+
+
+def golden_dip(f, lo, hi, below, xtol):
+    """Golden-section minimisation of ``f(x) -> (value, payload)`` between
+    ``lo`` (the stable end) and ``hi`` (either order), stopped as soon as a
+    value is below ``below``.
+
+    Returns ``(x, value, payload)`` of the first point found below ``below``
+    (of the two current points, the one nearer ``lo`` first), or None once
+    the interval is shorter than ``xtol`` times its larger end.
+    """
+    x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
+    (f1, p1), (f2, p2) = f(x1), f(x2)
+    while True:
+        for x, v, p in ((x1, f1, p1), (x2, f2, p2)):
+            if v < below:
+                return x, v, p
+        if abs(hi - lo) <= xtol * max(abs(hi), abs(lo), 1e-12):
+            return None
+        if f1 < f2:
+            hi, x2, f2, p2 = x2, x1, f1, p1
+            x1 = hi - _GOLDEN * (hi - lo)
+            f1, p1 = f(x1)
+        else:
+            lo, x1, f1, p1 = x1, x2, f2, p2
+            x2 = lo + _GOLDEN * (hi - lo)
+            f2, p2 = f(x2)
+
+
 def crossed(a, b, tol: float = 1e-9) -> bool:
     """True if an oscillating mode goes from stable (or neutral) at a to
     unstable at b.  Points that failed, or whose eigenvalue became real (an

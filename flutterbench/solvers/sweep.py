@@ -43,17 +43,14 @@ import warnings
 
 import numpy as np
 from .base import Outcome, Solver
-from .state import State, brent_onset, crossed  # noqa: F401  (State: the template's API)
+from .state import DIP_ZETA, State, brent_onset, crossed, golden_dip, is_dip  # noqa: F401  (State, DIP_ZETA: the template's API)
 
 log = logging.getLogger(__name__)
 
 #: least Eq. (15) correlation of the onset's shape with its bracketing states
 CONTINUITY = 0.8
-#: a dip of the damping ratio below this between grid speeds is refined
-DIP_ZETA = 0.02
-#: golden-section refinement of a dip stops at this relative speed interval
+#: golden-section refinement of a dip (below DIP_ZETA) stops at this relative speed interval
 DIP_XTOL = 1e-3
-_GOLDEN = (np.sqrt(5.0) - 1) / 2
 
 
 class SweepSolver(Solver):
@@ -238,10 +235,7 @@ class SweepSolver(Solver):
             z = np.array([s.damping_ratio if _usable(s) else np.nan
                           for s in (table.states[i][c] for i in range(n))])
             for i in range(1, n - 1):
-                if not (np.isfinite(z[i - 1:i + 2]).all() and z[i] < DIP_ZETA):
-                    continue
-                eps = 1e-9 + 1e-6 * abs(z[i])
-                if not (z[i] < z[i - 1] - eps and z[i] <= z[i + 1] + eps):
+                if not (np.isfinite(z[i - 1:i + 2]).all() and is_dip(z, i)):
                     continue
                 hit = self._golden(ctx, table.states[i - 1][c],
                                    table.U[min(i + 1, n - 1)], tol)
@@ -258,32 +252,19 @@ class SweepSolver(Solver):
     def _golden(self, ctx, a, U_hi, tol):
         """Minimise the damping ratio on [a.U, U_hi] from state a; return a
         (stable, unstable) bracket as soon as an unstable point is found."""
-        lo, hi = a.U, U_hi
-
         def at(u):
-            s = self._advance(ctx, a, float(u))
-            return s, (s.damping_ratio if _usable(s) else np.inf)
+            st = self._advance(ctx, a, float(u))
+            return (st.damping_ratio if _usable(st) else np.inf), st
 
-        x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
-        (s1, f1), (s2, f2) = at(x1), at(x2)
-        while True:
-            for s, f in ((s1, f1), (s2, f2)):
-                if f < -tol:
-                    left = a
-                    probe = self._advance(ctx, a, 0.5 * (a.U + s.U))
-                    if _usable(probe) and probe.damping_ratio >= -tol:
-                        left = probe
-                    return (left, s) if crossed(left, s, tol) else None
-            if hi - lo <= DIP_XTOL * max(hi, 1e-12):
-                return None
-            if f1 < f2:
-                hi, x2, s2, f2 = x2, x1, s1, f1
-                x1 = hi - _GOLDEN * (hi - lo)
-                s1, f1 = at(x1)
-            else:
-                lo, x1, s1, f1 = x1, x2, s2, f2
-                x2 = lo + _GOLDEN * (hi - lo)
-                s2, f2 = at(x2)
+        hit = golden_dip(at, a.U, U_hi, -tol, DIP_XTOL)
+        if hit is None:
+            return None
+        s = hit[2]
+        left = a
+        probe = self._advance(ctx, a, 0.5 * (a.U + s.U))
+        if _usable(probe) and probe.damping_ratio >= -tol:
+            left = probe
+        return (left, s) if crossed(left, s, tol) else None
 
     def _compute_critical(self, ctx, job) -> Outcome:
         """Critical point only: modal estimates confirmed by ``_flutter_point``."""

@@ -31,6 +31,7 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.optimize import brentq, linear_sum_assignment
 
+from ..state import DIP_ZETA, golden_dip, is_dip  # noqa: F401  (DIP_ZETA: documented here)
 from .tracking import correlation
 
 
@@ -742,11 +743,6 @@ def ksearch_sweep(model: ReducedModel, wind_speeds, n_k=300, table=True):
     return lam, vecs, {c: (Uc, wc) for c, (Uc, wc, _) in onsets.items()}
 
 
-#: a branch whose damping Im(w)/|w| dips below this between grid points is refined
-DIP_ZETA = 0.02
-_GOLDEN = (np.sqrt(5.0) - 1) / 2
-
-
 def branch_dip_onset(model: ReducedModel, br: Branch, tol=1e-9, xtol=1e-4):
     """Onset hidden between K grid points: where the branch's damping ratio
     ``Im(w) / |w|`` has a dip towards zero, minimise it by golden section in K
@@ -757,31 +753,19 @@ def branch_dip_onset(model: ReducedModel, br: Branch, tol=1e-9, xtol=1e-4):
     neg = np.flatnonzero(z < -tol)
     end = neg[0] if len(neg) else len(z)        # dips after the first crossing do not matter
     for i in range(1, min(end, len(z) - 1)):
-        eps = 1e-9 + 1e-6 * abs(z[i])
-        if not (0 < z[i] < DIP_ZETA and z[i] < z[i - 1] - eps and z[i] <= z[i + 1] + eps):
+        if not (0 < z[i] and is_dip(z, i)):
             continue
         ref_v, ref_w = br.Q[i - 1], br.w[i - 1]
-        hi, lo = br.K[i - 1], br.K[i + 1]          # descending K
+        hi, lo = br.K[i - 1], br.K[i + 1]          # descending K: hi is the stable end
 
         def zeta(K):
             wk, _ = _solve_near(model, K, ref_v, ref_w)
-            return wk.imag / abs(wk)
+            return wk.imag / abs(wk), None
 
-        a, b = lo, hi
-        x1, x2 = b - _GOLDEN * (b - a), a + _GOLDEN * (b - a)
-        f1, f2 = zeta(x1), zeta(x2)
-        while b - a > xtol * b and min(f1, f2) >= -tol:
-            if f1 < f2:
-                b, x2, f2 = x2, x1, f1
-                x1 = b - _GOLDEN * (b - a)
-                f1 = zeta(x1)
-            else:
-                a, x1, f1 = x1, x2, f2
-                x2 = a + _GOLDEN * (b - a)
-                f2 = zeta(x2)
-        if min(f1, f2) >= -tol:
+        found = golden_dip(zeta, hi, lo, -tol, xtol)
+        if found is None:
             continue
-        Kneg = x1 if f1 < f2 else x2
+        Kneg = found[0]
         hit = _root(model, Kneg, hi, ref_v, ref_w, lambda w, K: w.imag, 1e-12 * hi)
         if hit is not None:
             return hit
