@@ -3,8 +3,8 @@
 Every option is checked before the computation starts, and an error (a
 :class:`~flutterbench.cli.UsageError`, one line, exit code 2) names the
 option: ``--speeds``, ``--modes``, ``--damping*``, the derivative-table
-options and the output path of ``-o`` (its folder must exist and be
-writable, its suffix ``.nc``).
+options, the output path of ``-o`` (its folder must exist and be
+writable, its suffix ``.nc``) and ``study --scheduler``.
 """
 from __future__ import annotations
 
@@ -136,3 +136,14 @@ def check_output(path) -> Path:
     if p.exists() and not p.is_file():
         raise UsageError(f"-o {path}: exists and is not a regular file")
     return p
+
+
+def scheduler_option(text):
+    """Check ``study --scheduler ADDRESS`` (its form, and that something
+    listens there) before the study starts; errors name ``--scheduler``."""
+    from .studies.engine import check_scheduler
+    try:
+        check_scheduler(text)
+    except ValueError as exc:
+        raise UsageError(f"--scheduler {text}: {exc}") from None
+    return text

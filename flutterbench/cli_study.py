@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from .cli import UsageError, _positive_int, command
+from .cli_options import check_output, scheduler_option
 
 
 def _positive_float(text):
@@ -54,8 +55,9 @@ def _study(p):
             return 0
         if (args.study is None) == (args.builtin is None):
             raise UsageError("give a study file or --builtin NAME (see --list)")
-        if args.quick and not args.builtin:
-            raise UsageError("--quick applies to built-in studies only")
+        for flag, given in (("--quick", args.quick), ("--figures", args.figures)):
+            if given and not args.builtin:
+                raise UsageError(f"{flag} applies to built-in studies only")
         if args.scheduler and args.workers:
             raise UsageError("--workers sets the size of the local cluster; an existing "
                              "scheduler (--scheduler) has its own workers")
@@ -64,7 +66,9 @@ def _study(p):
             spec = builtin_spec(args.builtin, quick=args.quick)
         else:
             builtin, spec = None, load_study(args.study)
-        output = Path(args.output or f"{spec.name}.nc")
+        output = check_output(args.output or f"{spec.name}.nc")
+        if args.scheduler:
+            scheduler_option(args.scheduler)
         try:
             ds = run_study(spec, output, scheduler=args.scheduler, workers=args.workers,
                            resume=args.resume, progress=not args.no_progress,

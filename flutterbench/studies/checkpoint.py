@@ -94,11 +94,14 @@ class Checkpoint:
             A checkpoint exists and ``resume`` is false, or it belongs to
             another study.
         """
+        if self.dir.exists() and not self.dir.is_dir():
+            raise ValueError(f"{self.dir} (the checkpoint folder of {self.output}) exists and "
+                             f"is not a folder: remove it or choose another output name")
         if self.exists():
             if not resume:
                 raise ValueError(f"{self.dir} holds a checkpoint of an earlier run: pass "
                                  f"--resume to continue it, or delete it to start again")
-            man = json.loads(self.manifest.read_text())
+            man = self._read_manifest()
             if man.get("digest") != self.digest:
                 raise ValueError(f"--resume: the checkpoint {self.dir} belongs to another "
                                  f"study (different parameters); delete it or use another "
@@ -108,11 +111,27 @@ class Checkpoint:
                                  f"flutterbench {man.get('flutterbench_version')}, this is "
                                  f"{__version__}")
             return self.load()
+        if resume:
+            warnings.warn(f"--resume: there is no checkpoint {self.dir} (no earlier run with "
+                          f"this output); every point is computed", RuntimeWarning,
+                          stacklevel=2)
         self.dir.mkdir(parents=True, exist_ok=True)
         text = json.dumps({"digest": self.digest, "flutterbench_version": __version__,
                            "output": str(self.output)}, indent=1)
         atomic_write(self.manifest, lambda p: Path(p).write_text(text))
         return {}
+
+    def _read_manifest(self) -> dict:
+        """The manifest's fields; a damaged manifest is an error naming it."""
+        try:
+            man = json.loads(self.manifest.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise ValueError(f"--resume: the checkpoint manifest {self.manifest} is unreadable "
+                             f"({exc}); delete {self.dir} to start again") from None
+        if not isinstance(man, dict):
+            raise ValueError(f"--resume: {self.manifest} is not a flutterbench checkpoint "
+                             f"manifest; delete {self.dir} to start again")
+        return man
 
     def load(self) -> dict:
         """Rows of every whole part (a part that cannot be read is skipped

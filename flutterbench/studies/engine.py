@@ -44,6 +44,71 @@ def cpu_count() -> int:
         return os.cpu_count() or 1
 
 
+#: Seconds a scheduler address is given to accept a TCP connection (:func:`check_scheduler`).
+PROBE_TIMEOUT = 10.0
+
+
+def check_scheduler(address, timeout: float | None = None) -> None:
+    """Refuse at once a scheduler address that is malformed or where nothing listens.
+
+    A ``tcp://`` or ``tls://`` address (the default scheme is tcp) is probed
+    with one connection attempt of at most ``timeout`` seconds, so that a
+    refused connection or an unknown host fails in milliseconds rather than
+    after the client's connection retries.  On ``tcp://`` a Dask scheduler
+    speaks first (the 8-byte length of its handshake message); a server that
+    stays silent or sends something else (a web server such as the
+    dashboard, whose bytes Dask would read as an exabyte-long message) is
+    refused.  Other schemes are left to Dask.
+
+    Raises
+    ------
+    ValueError
+        The message names the address and what is wrong with it.
+    """
+    import socket
+    from distributed.comm import get_address_host_port, parse_address
+    timeout = PROBE_TIMEOUT if timeout is None else timeout
+    if not isinstance(address, str) or not address.strip():
+        raise ValueError(f"the scheduler address must be a string such as tcp://host:8786, "
+                         f"got {address!r}")
+    try:
+        scheme, _ = parse_address(address)
+        if scheme not in ("tcp", "tls"):
+            return
+        host, port = get_address_host_port(address)
+    except ValueError as exc:
+        raise ValueError(f"{address!r} is not a scheduler address such as "
+                         f"tcp://10.0.0.1:8786 ({exc})") from None
+    if not 0 < port < 65536:
+        raise ValueError(f"{address!r}: port {port} is not a TCP port (1-65535)")
+    try:
+        sock = socket.create_connection((host, port), timeout=timeout)
+    except socket.gaierror:
+        raise ValueError(f"cannot connect to the Dask scheduler at {address!r}: unknown host "
+                         f"{host!r}") from None
+    except TimeoutError:
+        raise ValueError(f"cannot connect to the Dask scheduler at {address!r}: no answer "
+                         f"within {timeout:g} s") from None
+    except OSError as exc:
+        raise ValueError(f"cannot connect to the Dask scheduler at {address!r}: "
+                         f"{exc.strerror or exc} (is a 'dask scheduler' running there?)"
+                         ) from None
+    head = b""
+    with sock:
+        try:
+            while scheme == "tcp" and len(head) < 8:
+                chunk = sock.recv(8 - len(head))
+                if not chunk:
+                    break
+                head += chunk
+        except OSError:   # silent (timeout) or reset: judged by what arrived
+            pass
+    if scheme == "tcp" and not (len(head) == 8 and 0 < int.from_bytes(head, "little") < 2**24):
+        raise ValueError(f"the server at {address!r} accepts connections but is not a Dask "
+                         f"scheduler (no Dask handshake within {timeout:g} s; the address of "
+                         f"the dashboard or of another service?)")
+
+
 @contextlib.contextmanager
 def dask_client(scheduler: str | None = None, workers: int | None = None,
                 timeout: float = 60.0):
@@ -64,6 +129,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None,
         if workers is not None:
             raise ValueError("workers: the number of workers applies to the local cluster "
                              "only (an existing scheduler has its own)")
+        check_scheduler(scheduler, min(timeout, PROBE_TIMEOUT))
         try:
             client = Client(scheduler, timeout=min(timeout, 20.0))
         except OSError as exc:

@@ -46,8 +46,10 @@ from pathlib import Path
 
 import numpy as np
 
+from .._memory import format_bytes, physical_memory
 from ..aero.conventions import DERIVATIVE_NAMES
 from ..cases._fields import CaseFileError, Fields
+from ..errors import ModelSizeError
 
 _TOP_REQUIRED = ("solvers",)
 _TOP_OPTIONAL = ("name", "description", "case", "speeds", "n_modes", "damping", "damping_fit",
@@ -63,6 +65,9 @@ DAMPING_FITS = ("least-squares", "two-mode")
 DAMPING_FORMS = ("rayleigh", "modified")
 #: solver options a study sets itself
 _RESERVED_OPTIONS = ("wind_speeds", "progress")
+#: Memory per point of a study, bytes: a lower bound (a finished point's row is
+#: about 1 kB in memory; the index arrays and the output's variables come on top).
+BYTES_PER_POINT = 1_000
 
 
 class StudyFileError(CaseFileError):
@@ -239,7 +244,21 @@ def parse_study(text: str, path=None, overrides=None) -> StudySpec:
         damping_modes=damping_modes, derivatives=derivatives, critical_only=critical_only,
         grid=grid, options=options, sample=sample)
     _check_sample_damping(f, spec)
+    _check_size(f, spec)
     return spec
+
+
+def _check_size(f, spec):
+    """Refuse a study whose points cannot be held in this machine's memory
+    (e.g. ``[sample] n = 1e9``), before any seed is drawn."""
+    cells = math.prod(spec.shape)
+    need, have = cells * BYTES_PER_POINT, physical_memory()
+    if need > have:
+        dims = " x ".join(f"{n} {d}" for d, n in zip(spec.dims, spec.shape))
+        raise ModelSizeError(f"{f.path}: the study has {cells} points ({dims}): holding them "
+                             f"needs more than {format_bytes(need)} of memory, more than this "
+                             f"machine's {format_bytes(have)}; use fewer samples ([sample] n) "
+                             f"or grid values")
 
 
 def _solvers(f, raw) -> tuple:
