@@ -56,7 +56,14 @@ def read_modes(path):
     if sorted(num.tolist()) != list(range(1, len(num) + 1)):
         raise ModelFileError(f"{path}: the mode numbers must be 1..{len(num)}, each once")
     o = np.argsort(num)
-    return np.array(f)[o], np.array(m)[o]
+    f = np.array(f)[o]
+    down = np.flatnonzero(np.diff(f) < 0)
+    if down.size:  # renumbering them by frequency would change what `modes = [..]` means
+        k = int(down[0])
+        raise ModelFileError(f"{path}: the modes must be numbered by increasing frequency: "
+                             f"mode {k + 2} ({f[k + 1]:g} Hz) is below mode {k + 1} "
+                             f"({f[k]:g} Hz)")
+    return f, np.array(m)[o]
 
 
 def read_modal_stations(path):

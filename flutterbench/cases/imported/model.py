@@ -101,7 +101,8 @@ def _path(f, model, key, base):
         raise f.error(f"[model] {key} must be the path of a file, got {v!r}")
     p = (base / v).resolve()
     if not p.is_file():
-        raise f.error(f"[model] {key}: file {p} not found")
+        raise f.error(f"[model] {key}: {p} " + ("is a directory, not a file" if p.is_dir()
+                                                else "not found"))
     return p
 
 
@@ -145,11 +146,11 @@ def _coordinates(f, model, base, from_archive):
 def load_model(f, model, deck, base, name, description):
     """A :class:`MatrixSystem` or :class:`ModalSystem` from the ``[model]`` and
     ``[deck]`` tables of a case file (``f``: its :class:`~.._fields.Fields`)."""
-    model = f.keys(model, "model", ("format",),
-                   ("file", "nodes", "stiffness", "mass", "dofs", "axes", "modes", "shapes",
-                    "stations"))
+    model = f.table(model, "model")
+    if "format" not in model:
+        raise f.error("missing required key [model] 'format'")
     fmt = f.string(model, "format", "model", choices=FORMATS)
-    required, optional = _KEYS[fmt]
+    required, optional = _KEYS[fmt]           # unknown keys: listed with the format's own
     f.keys(model, "model", ("format",) + required, ("format",) + required + optional)
     if deck is not None:
         f.keys(deck, "deck", (), DECK_KEYS)
@@ -167,13 +168,17 @@ def load_model(f, model, deck, base, name, description):
             _path(f, model, "modes", base), _path(f, model, "shapes", base),
             _path(f, model, "stations", base))
         sections = modal_sections(shapes, pos, mass, trib, symmetry)
+        _check_symmetry(f, sections)
         return ModalSystem(omega, gm, sections, width, name=name, description=description)
     perm, sign = axes_map(f, model.get("axes"))
     K, M, dn, dc, arch, source = _matrices(f, model, fmt, base)
     comps, signs, _ = _to_bridge(perm, sign, dc, None)
     S = sp.diags(signs)
     names = [f"node {n} {COMPONENTS[c]}" for n, c in zip(dn, comps)]
-    K, M, keep = check_matrices(S @ K @ S, S @ M @ S, source, names)
+    try:  # check_matrices raises ValueError for invalid matrices only
+        K, M, keep = check_matrices(S @ K @ S, S @ M @ S, source, names)
+    except ValueError as exc:
+        raise f.error(f"[model]: {exc}") from None
     coords = _coordinates(f, model, base, arch)
     ids = X = None
     if coords is not None:
@@ -206,9 +211,21 @@ def load_model(f, model, deck, base, name, description):
                                   symmetry=symmetry)
     except ValueError as exc:
         raise f.error(f"[deck] stations: {exc}") from None
+    _check_symmetry(f, sections)
     return MatrixSystem(system.K, system.M, system.dof_nodes, system.dof_components,
                         system.node_ids, X, sections, width, name=name,
                         description=description)
+
+
+def _check_symmetry(f, sections):
+    """``[deck] symmetry`` must lie on the deck (else no station has a mirror
+    image and the S/A labels would silently vanish)."""
+    x0, x1 = float(sections.positions[0]), float(sections.positions[-1])
+    s = sections.symmetry
+    if s is not None and not x0 <= s <= x1:
+        raise f.error(f"[deck] symmetry = {s:g} m is outside the deck, whose stations run "
+                      f"from x = {x0:g} to {x1:g} m (the x of the symmetry plane, for the S/A "
+                      f"labels)")
 
 
 def _station_groups(f, deck, base, ids, X, dof_nodes):
@@ -240,7 +257,8 @@ def _station_groups(f, deck, base, ids, X, dof_nodes):
     elif isinstance(spec, str):
         p = (base / spec).resolve()
         if not p.is_file():
-            raise f.error(f"[deck] stations: file {p} not found")
+            hint = " (did you mean 'sections'?)" if spec.strip().lower() == "sections" else ""
+            raise f.error(f"[deck] stations: file {p} not found{hint}")
         groups, trib = read_station_table(p)
     else:
         raise f.error(f"[deck] stations must be a list of node numbers, 'sections' or a CSV "
@@ -293,6 +311,9 @@ def read_station_table(path):
         groups[s].append(rd._int(path, line, tok[1], "the node"))
         if len(tok) == 3:
             t = rd._float(path, line, tok[2], "the tributary length")
+            if t < 0:
+                raise rd.ModelFileError(f"{path}:{line}: the tributary length must be "
+                                        f"non-negative, got {tok[2]!r}")
             if s in trib and trib[s] != t:
                 raise rd.ModelFileError(f"{path}:{line}: station {s} has two tributary "
                                         f"lengths ({trib[s]:g} and {t:g})")
