@@ -19,6 +19,7 @@ import sys
 import warnings
 
 from . import __version__
+from .errors import TooManyModesError
 
 COMMANDS = {}
 
@@ -89,7 +90,11 @@ def _modes(p):
             system = model if hasattr(model, "M") else assemble(model, case.mass_kind)
             n = min(10, available_modes(system))
             model = system
-        modes = natural_modes(model, n, mass_kind=case.mass_kind)
+        try:
+            modes = natural_modes(model, n, mass_kind=case.mass_kind)
+        except TooManyModesError as exc:
+            raise ValueError(f"{args.case}: -n {n}: the model has at most {exc.limit} "
+                             f"natural modes") from None
         rows = modes.table()
         if args.json:
             out = {"case": case.name, "mass_kind": case.mass_kind,

@@ -10,6 +10,7 @@ import sys
 import numpy as np
 
 from .cli import UsageError, _positive_int, command
+from .errors import TooManyModesError
 from .cli_options import (check_output, damping_options, derivative_options, modes_option,
                           parse_speeds)
 
@@ -117,7 +118,16 @@ def _solve(p):
                 problem = None          # the options name modes beyond the band
             n_nat = need if problem is None else None
         if problem is None:
-            problem = build(n_nat)
+            try:
+                problem = build(n_nat)
+            except TooManyModesError as exc:
+                given = ([f"--natural-modes {args.natural_modes}"] if args.natural_modes
+                         else [f"{o} {v}" for o, v in (("--modes", args.modes),
+                                                       ("--damping-modes", args.damping_modes))
+                               if v])
+                raise ValueError(f"{args.case}: {', '.join(given) or 'the options'}: "
+                                 f"{exc.n} natural modes asked for, the model has at most "
+                                 f"{exc.limit}") from None
         opts = {}
         if speeds is not None:
             opts["wind_speeds"] = speeds

@@ -13,7 +13,7 @@ input).
 """
 from __future__ import annotations
 
-__all__ = ["InputTypeError", "ModelSizeError"]
+__all__ = ["InputTypeError", "ModelSizeError", "TooManyModesError"]
 
 
 class InputTypeError(TypeError, ValueError):
@@ -22,3 +22,12 @@ class InputTypeError(TypeError, ValueError):
 
 class ModelSizeError(ValueError):
     """A model or a sweep too large to hold in memory (the message gives the estimate)."""
+
+
+class TooManyModesError(ValueError):
+    """More natural modes asked for than the model has; ``n`` and ``limit``
+    (the most it allows) let the command line name its own option."""
+
+    def __init__(self, n, limit, what):
+        self.n, self.limit = int(n), int(limit)
+        super().__init__(f"n_modes={n} exceeds {what}")

@@ -391,7 +391,20 @@ def test_damping_modes_beyond_the_model(capsys, files):
     f = files(case_toml=FRAME)
     msg = one_line(capsys, ["solve", f["case_toml"], "--solver", "multimode", "--damping",
                             "0.01", "--damping-modes", "1,500"])
-    assert "exceeds" in msg and "DOFs" in msg
+    assert "--damping-modes 1,500" in msg and "at most" in msg, msg
+
+
+@pytest.mark.parametrize("argv, option", [
+    (["modes", "case1", "-n", "100000"], "-n 100000"),
+    (["solve", "case1", "--modes", "500"], "--modes 500"),
+    (["solve", "case1", "--modes", "2,400"], "--modes 2,400"),
+    (["solve", "case1", "--natural-modes", "100000"], "--natural-modes 100000"),
+])
+def test_more_modes_than_the_model_names_the_option(capsys, argv, option):
+    """The limit is found deep in the model code; the message names the
+    command line's option (not the library's n_modes) and the case."""
+    msg = one_line(capsys, argv + (["--no-progress"] if argv[0] == "solve" else []))
+    assert option in msg and "case1" in msg and "at most" in msg and "n_modes" not in msg, msg
 
 
 # ----------------------------------------------------------------- -o checks

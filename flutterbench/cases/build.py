@@ -9,6 +9,7 @@ import numpy as np
 
 from ..aero import AeroelasticModel, get_derivatives
 from ..band import flutter_band
+from ..errors import TooManyModesError
 from ..problem import FlutterProblem, make_damping
 from ..structure import ModalSystem, assemble, natural_modes
 from .case import Case
@@ -76,9 +77,9 @@ def build_problem(case, *, n_modes: int | None = None, formulation: str = "lumpe
     else:
         limit = system.n_dofs if isinstance(system, ModalSystem) else system.n_dofs - 2
         if n_modes > limit:
-            raise ValueError(f"n_modes={n_modes} exceeds what the model's "
-                             f"{system.n_dofs} {'modes' if isinstance(system, ModalSystem) else 'DOFs'} "
-                             f"allow")
+            raise TooManyModesError(
+                n_modes, limit, f"what the model's {system.n_dofs} "
+                f"{'modes' if isinstance(system, ModalSystem) else 'DOFs'} allow ({limit})")
         modes = natural_modes(system, int(n_modes))
     aero = AeroelasticModel(system, derivative_set, case.air_density, formulation)
     ratio = case.damping_ratio if damping_ratio == "case" else damping_ratio

@@ -22,6 +22,7 @@ import scipy.linalg as sla
 import scipy.sparse.linalg as spla
 from scipy.spatial import cKDTree
 
+from ..errors import TooManyModesError
 from .assembly import AssembledSystem, UnstableStructureError, assemble, unstable_message
 from .imported import MatrixSystem, ModalSystem
 from .model import Beam, Structure
@@ -102,7 +103,7 @@ def _solve_dense(K, M, n, sigma=0.0):
     mu_m = np.linalg.eigvalsh(M)
     rank = int(np.count_nonzero(mu_m > 1e-12 * max(mu_m.max(), 0.0)))
     if n > rank:
-        raise ValueError(f"n_modes={n} exceeds the {rank} modes of the model (DOFs with mass)")
+        raise TooManyModesError(n, rank, f"the {rank} modes of the model (DOFs with mass)")
     try:
         L = np.linalg.cholesky(K - sigma * M)
     except np.linalg.LinAlgError:
@@ -134,8 +135,7 @@ def _solve(K, M, n, sigma):
         return _solve_dense(K, M, n, sigma)
     n_mass = int(np.count_nonzero(M.diagonal() > 0))
     if n > n_mass:
-        raise ValueError(
-            f"n_modes={n} exceeds the {n_mass} modes of the model (DOFs with mass)")
+        raise TooManyModesError(n, n_mass, f"the {n_mass} modes of the model (DOFs with mass)")
     if n >= n_mass - 1:
         return _solve_dense(K, M, n, sigma)
     v0 = np.random.default_rng(12345).standard_normal(N)  # reproducible to the last bit
@@ -408,9 +408,9 @@ def natural_modes(structure, n_modes: int = 10, mass_kind: str = "lumped",
     system = structure if isinstance(structure, (AssembledSystem, MatrixSystem, ModalSystem)
                                      ) else assemble(structure, mass_kind)
     if n_modes > system.n_dofs:
-        raise ValueError(f"n_modes={n_modes} exceeds the {system.n_dofs} "
-                         f"{'modes' if isinstance(system, ModalSystem) else 'DOFs'} "
-                         f"of the model")
+        raise TooManyModesError(n_modes, system.n_dofs, f"the {system.n_dofs} "
+                                f"{'modes' if isinstance(system, ModalSystem) else 'DOFs'} "
+                                f"of the model")
     if isinstance(system, ModalSystem):
         lam, V = system.exact_modes(int(n_modes))
     else:
