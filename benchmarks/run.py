@@ -163,6 +163,8 @@ def _worker(family, label, repeats, quick, extras):
         r["U_sweep"] = float(sw.critical_wind_speed)
         r["sweep_lus"] = work_count(sw, "factorizations")
         r["sweep_fallbacks"] = int(work_count(sw, "newton_fallbacks"))
+        r["sweep_fallback_reason"] = (sw.attrs.get("status_reason", "")
+                                      if r["sweep_fallbacks"] else "")
         log(f"{family} {label}: sweep {r['U_sweep']:.6f} m/s in {r['t_fo_sweep']:.1f} s")
         if np.isfinite(r["U_fast"]):
             t = time.perf_counter()
@@ -317,8 +319,9 @@ def family_text(family, rows):
              + ", ".join(f"{k[2:]} {v:.2f}" for k, v in ex.items() if np.isfinite(v)) + ".",
              "", "Critical speeds and agreement (relative to the full-order critical-only "
              "result):", "", md_table(rows, AGREE)]
-    reasons = [f"{r['label']}: {r['fo_fallback_reason']}" for r in rows
-               if r.get("fo_fallback_reason")]
+    reasons = [f"{r['label']}{what}: {r[key]}" for r in rows
+               for key, what in (("fo_fallback_reason", ""),
+                                 ("sweep_fallback_reason", " (sweep)")) if r.get(key)]
     if reasons:
         lines += ["", "Fallbacks: " + "; ".join(reasons) + "."]
     if any("t_eig_newton" in r for r in rows):
