@@ -209,3 +209,23 @@ def test_engine_failure_before_any_point_leaves_no_checkpoint(tmp_path, monkeypa
         run_study(s, tmp_path / "o.nc", scheduler="tcp://nowhere:1", progress=False)
     assert not Checkpoint(tmp_path / "o.nc", s.digest()).exists()
     assert not (tmp_path / "o.nc").exists()
+
+
+def test_point_that_kills_its_worker_is_checkpointed_and_assembled(tmp_path):
+    """A point whose worker dies (Dask's KilledWorker) is a failed row like
+    any other: it has every checkpoint column, so it is written, read back
+    and assembled into the output."""
+    from flutterbench.studies.checkpoint import FIELDS, Checkpoint
+    from flutterbench.studies.dataset import assemble
+    from flutterbench.studies.engine import _failed_row
+    s = spec_of(BASE)
+    row = _failed_row(1, RuntimeError("worker killed"))
+    assert set(row) == set(FIELDS)
+    ckpt = Checkpoint(tmp_path / "o.nc", s.digest())
+    ckpt.start(resume=False)
+    ckpt.write([row])
+    rows = ckpt.load()
+    ds = assemble(s, rows)
+    status = ds["status"].values.ravel()
+    assert status[1] == "failed" and "worker killed" in ds["reason"].values.ravel()[1]
+    assert ds.attrs["n_failed"] == 1

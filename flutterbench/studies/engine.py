@@ -31,7 +31,7 @@ from .checkpoint import Checkpoint, atomic_write
 from .dataset import assemble
 from .points import n_points, tasks
 from .spec import StudySpec
-from .worker import FAILED, solve_point
+from .worker import FAILED, failed_row, solve_point
 
 log = logging.getLogger(__name__)
 
@@ -186,10 +186,7 @@ def _sigterm_as_interrupt():
 
 
 def _failed_row(index, exc) -> dict:
-    return {"index": int(index), "critical_wind_speed": np.nan, "critical_frequency": np.nan,
-            "critical_mode": 0, "status": FAILED, "reason": f"{type(exc).__name__}: {exc}",
-            "max_wind_speed": np.nan, "warnings": "",
-            "solve_time": np.nan, "worker": -1}
+    return failed_row(index, f"{type(exc).__name__}: {exc}")
 
 
 def _execute(client, todo, total, done, ckpt, progress, checkpoint_interval, window):

@@ -28,6 +28,14 @@ import numpy as np
 FAILED = "failed"
 
 
+def failed_row(index, reason: str = "") -> dict:
+    """The row of a point without a result (every column of a point row:
+    :data:`~.checkpoint.FIELDS`); :func:`solve_point` fills it in."""
+    return {"index": int(index), "critical_wind_speed": np.nan, "critical_frequency": np.nan,
+            "critical_mode": 0, "status": FAILED, "reason": reason, "max_wind_speed": np.nan,
+            "warnings": "", "certificate": "", "solve_time": np.nan, "worker": -1}
+
+
 @functools.lru_cache(maxsize=8)
 def study_case(case: str, case_digest: str):
     """The :class:`~flutterbench.cases.Case` of a name or file (cached;
@@ -125,14 +133,12 @@ def solve_point(task: dict) -> dict:
         ``index``, ``critical_wind_speed`` (m/s), ``critical_frequency``
         (Hz), ``critical_mode``, ``status`` (``flutter``, ``no-flutter`` or
         ``failed``), ``reason``, ``max_wind_speed`` (top of the searched
-        range, m/s), ``warnings``, ``solve_time`` (s),
-        ``worker`` (process id).
+        range, m/s), ``warnings``, ``certificate`` (the solver's
+        certificate outcome), ``solve_time`` (s), ``worker`` (process id).
     """
     from ..solvers import get_solver
     t0 = time.perf_counter()
-    out = {"index": int(task["index"]), "critical_wind_speed": np.nan,
-           "critical_frequency": np.nan, "critical_mode": 0, "status": FAILED, "reason": "",
-           "max_wind_speed": np.nan, "warnings": "", "certificate": ""}
+    out = failed_row(task["index"])
     with _warnings_of_this_thread() as caught:
         try:
             problem = point_problem(task)
