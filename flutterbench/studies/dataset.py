@@ -3,9 +3,10 @@
 Variables (every one over all dimensions): ``critical_wind_speed`` (m s-1,
 NaN when nothing flutters or the point failed), ``critical_frequency`` (Hz),
 ``critical_mode`` (1-based natural mode, 0 for none), ``status``
-(``flutter``, ``no-flutter``, ``failed``), ``reason`` (why no flutter, or the
+(``flutter``, ``no-flutter``, ``failed``, ``missing``), ``reason`` (why no flutter, or the
 error), ``max_wind_speed`` (top of the speed range searched, m s-1: a
-``no-flutter`` point is stable below it) and ``warnings``.
+``no-flutter`` point is stable below it), ``certificate`` (the solver's
+no-lower-flutter certificate outcome) and ``warnings``.
 With a ``[sample]``: ``sample_seed`` (sample), the seed of every point of
 that sample, and ``factor`` (sample, quantity), its multiplicative factors.
 The attributes hold the study file's text, its digest, the versions of the
@@ -23,6 +24,7 @@ import xarray as xr
 from .. import __version__
 from .points import sample_factors, solver_options, source_index
 from .spec import StudySpec
+from .worker import FAILED
 
 VARIABLES = {
     "critical_wind_speed": (np.float64, np.nan, "m s-1", "critical flutter wind speed"),
@@ -150,6 +152,6 @@ def assemble(spec: StudySpec, rows: dict, attrs=None) -> xr.Dataset:
     a = study_attrs(spec)
     a.update(attrs or {})
     a["n_points"] = int(np.count_nonzero(src == np.arange(src.size)))
-    a["n_failed"] = int(sum(1 for r in rows.values() if r["status"] == "failed"))
+    a["n_failed"] = int(sum(1 for r in rows.values() if r["status"] == FAILED))
     a["n_missing"] = int(np.setdiff1d(np.unique(src), done).size)
     return xr.Dataset(data, coords=coords, attrs=a)
