@@ -110,13 +110,9 @@ def derivative_layout(name):
     return row, _AXES.index(col), kind, power
 
 
-def _deck_geometry(structure):
-    return deck_geometry(structure)
-
-
 def deck_tributary(structure):
     """Deck nodes (in order) and their tributary lengths (m) of a frame."""
-    deck, seg = _deck_geometry(structure)
+    deck, seg = deck_geometry(structure)
     return deck, tributary_lengths(seg)
 
 
@@ -172,7 +168,7 @@ def _patterns(structure, formulation):
     if formulation not in FORMULATIONS:
         raise ValueError(f"formulation must be one of {', '.join(FORMULATIONS)}, "
                          f"got {formulation!r}")
-    deck, seg = _deck_geometry(structure)
+    deck, seg = deck_geometry(structure)
     B = structure.deck_width
     n = structure.n_dofs
     out = {}

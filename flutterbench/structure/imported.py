@@ -24,7 +24,6 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from .model import COMPONENTS
 from .sections import DeckSections
 
 #: relative asymmetry ``max|A - A^T| / max|A|`` above which a matrix is refused
@@ -78,10 +77,6 @@ class MatrixSystem:
         """``(node, component) -> DOF index``."""
         return {(int(n), int(c)): k for k, (n, c) in
                 enumerate(zip(self.dof_nodes, self.dof_components))}
-
-    @property
-    def has_rotations(self) -> bool:
-        return bool(np.any(self.dof_components >= 3))
 
     def deck_energy(self, shapes):
         """Deck kinetic-energy shares (k, 4) and deck fraction (k,) of shapes (nq, k)."""
@@ -259,8 +254,3 @@ def check_matrices(K, M, source="matrices", dof_names=None):
     M = ((M + M.T) * 0.5).tocsr()
     idx = np.flatnonzero(keep)
     return K[idx][:, idx].tocsr(), M[idx][:, idx].tocsr(), keep
-
-
-def component_names(components):
-    """``ux`` ... ``rz`` of component indices."""
-    return [COMPONENTS[int(c)] for c in components]
