@@ -34,6 +34,7 @@ a :class:`~.readers.ModelFileError` naming the data file.
 """
 from __future__ import annotations
 
+import dataclasses
 
 import numpy as np
 import scipy.sparse as sp
@@ -83,16 +84,13 @@ def axes_map(f, axes):
     return perm, sign
 
 
-def _to_bridge(perm, sign, components, coords):
-    """Bridge component and sign of each model DOF component; coordinates in bridge axes."""
+def _to_bridge(perm, sign, components):
+    """Bridge component and sign of each model DOF component."""
     inv = np.empty(3, int)
     inv[perm] = np.arange(3)
     cmap = np.r_[inv, inv + 3]
     smap = np.r_[sign[inv], sign[inv]]
-    comps = cmap[components]
-    signs = smap[components]
-    X = None if coords is None else coords[:, perm] * sign
-    return comps, signs, X
+    return cmap[components], smap[components]
 
 
 def _path(f, model, key, base):
@@ -172,7 +170,7 @@ def load_model(f, model, deck, base, name, description):
         return ModalSystem(omega, gm, sections, width, name=name, description=description)
     perm, sign = axes_map(f, model.get("axes"))
     K, M, dn, dc, arch, source = _matrices(f, model, fmt, base)
-    comps, signs, _ = _to_bridge(perm, sign, dc, None)
+    comps, signs = _to_bridge(perm, sign, dc)
     S = sp.diags(signs)
     names = [f"node {n} {COMPONENTS[c]}" for n, c in zip(dn, comps)]
     try:  # check_matrices raises ValueError for invalid matrices only
@@ -183,7 +181,7 @@ def load_model(f, model, deck, base, name, description):
     ids = X = None
     if coords is not None:
         ids, X0 = coords
-        _, _, X = _to_bridge(perm, sign, np.zeros(0, int), X0)
+        X = X0[:, perm] * sign                # coordinates in the bridge axes
     rotations = bool(np.any(comps >= 3))
     system = MatrixSystem(K, M, dn[keep], comps[keep],
                           np.unique(dn) if ids is None else ids, X, None, width,
@@ -212,9 +210,7 @@ def load_model(f, model, deck, base, name, description):
     except ValueError as exc:
         raise f.error(f"[deck] stations: {exc}") from None
     _check_symmetry(f, sections)
-    return MatrixSystem(system.K, system.M, system.dof_nodes, system.dof_components,
-                        system.node_ids, X, sections, width, name=name,
-                        description=description)
+    return dataclasses.replace(system, deck=sections)
 
 
 def _check_symmetry(f, sections):
