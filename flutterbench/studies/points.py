@@ -72,11 +72,12 @@ def sample_factors(spec: StudySpec):
     return seeds, fac
 
 
-def _case_key(case: str):
-    """(case, content digest) -- the digest keys the workers' cache for files."""
+def _case_digest(case: str) -> str:
+    """Content digest of a case file ('' for a built-in case): it keys the
+    workers' cache, so an edited file is never served stale."""
     if Path(case).is_file():
-        return case, hashlib.sha256(Path(case).read_bytes()).hexdigest()[:16]
-    return case, ""
+        return hashlib.sha256(Path(case).read_bytes()).hexdigest()[:16]
+    return ""
 
 
 def inactive_dims(spec: StudySpec, solver: str) -> tuple:
@@ -147,8 +148,7 @@ def tasks(spec: StudySpec, skip=()):
     src = source_index(spec).ravel()
     seeds, factors = sample_factors(spec)
     sample_names = list(spec.sample.scale) if spec.sample else []
-    damping_cache = {}
-    case_keys = {}
+    per_case = {}                      # case -> (content digest, nominal damping)
     per_solver = {s: solver_options(spec, s) for s in spec.solvers}
     speeds = None if spec.speeds is None else [float(u) for u in spec.speeds]
     for flat, cell in enumerate(itertools.product(*(range(n) for n in shape))):
@@ -158,16 +158,15 @@ def tasks(spec: StudySpec, skip=()):
                   for d, i in zip(dims, cell) if d != "sample"}
         solver = values.pop("solver")
         case = values.pop("case", spec.case)
-        if case not in case_keys:
-            case_keys[case] = _case_key(case)
-        if case not in damping_cache:
-            damping_cache[case] = nominal_damping(spec, case)
+        if case not in per_case:
+            per_case[case] = _case_digest(case), nominal_damping(spec, case)
+        digest, nominal = per_case[case]
         opts, policy = per_solver[solver]
         opts = dict(opts)
         if "modes" in values:
             m = values.pop("modes")
             opts.setdefault("modes", m)
-        damping = values.pop("damping", damping_cache[case])
+        damping = values.pop("damping", nominal)
         variant = {"stiffness": values.pop("stiffness_scale", 1.0),
                    "mass": values.pop("mass_scale", 1.0),
                    "air_density": values.pop("air_density", None),
@@ -184,7 +183,7 @@ def tasks(spec: StudySpec, skip=()):
                     variant["damping"] = None if damping is None else damping * fct
                 else:
                     variant["derivatives"][k] = variant["derivatives"].get(k, 1.0) * fct
-        yield {"index": flat, "case": case, "case_digest": case_keys[case][1],
+        yield {"index": flat, "case": case, "case_digest": digest,
                "solver": solver, "options": opts, "speeds": speeds, "speeds_policy": policy,
                "problem": {"n_modes": spec.n_modes, "damping_fit": spec.damping_fit,
                            "damping_form": spec.damping_form,
