@@ -21,7 +21,7 @@ NETCDF_SUFFIXES = (".nc", ".nc4", ".netcdf", ".cdf")
 
 def parse_speeds(text):
     """``START:STOP:STEP`` -> array of speeds (m/s); errors name ``--speeds``."""
-    from .solvers import check_wind_speeds, speed_range
+    from .solvers import speed_range
     parts = text.split(":")
     if len(parts) != 3:
         raise UsageError(f"--speeds must be START:STOP:STEP (m/s), got {text!r}")
@@ -30,7 +30,7 @@ def parse_speeds(text):
     except ValueError:
         raise UsageError(f"--speeds must be three numbers START:STOP:STEP, got {text!r}") from None
     try:
-        return check_wind_speeds(speed_range(start, stop, step), "the speeds")
+        return speed_range(start, stop, step)   # checks everything check_wind_speeds does
     except ValueError as exc:
         raise type(exc)(f"--speeds {text}: {exc}") from None
 

@@ -49,6 +49,9 @@ class MatrixSystem:
         The deck's sections (None: the mode labels use the whole model).
     deck_width : float or None, m
         None: not given (no flutter analysis possible).
+    name, description : str
+    mass_kind : str
+        ``'imported'`` (the other program's mass matrix).
     """
 
     K: sp.csr_matrix
@@ -196,8 +199,8 @@ def check_matrices(K, M, source="matrices", dof_names=None):
 
     Returns
     -------
-    K, M : scipy.sparse.csr_matrix
-        Symmetrised exactly (``(A + A^T) / 2``).
+    K, M : scipy.sparse.csr_matrix, shape (keep.sum(), keep.sum())
+        Symmetrised exactly (``(A + A^T) / 2``), on the kept DOFs only.
     keep : ndarray of bool, shape (n,)
         DOFs kept: those with stiffness or mass (all-zero rows are
         constrained DOFs and dropped).
