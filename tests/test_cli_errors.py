@@ -174,7 +174,7 @@ def test_mechanism(capsys, tmp_path, supports, fragment):
 
 def test_too_many_modes(capsys, tmp_path):
     msg = run_error(capsys, ["modes", write(tmp_path, FRAME), "-n", "50"])
-    assert "n_modes=50 exceeds" in msg
+    assert "-n 50" in msg and "at most 12 natural modes" in msg
 
 
 def test_bad_option_is_a_usage_error(capsys):

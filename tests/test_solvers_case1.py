@@ -162,7 +162,7 @@ def test_cli_solve_json(capsys, tmp_path):
     (["solve", "case1", "--solver", "nope"], "unknown solver"),
     (["solve", "case1", "--speeds", "0:100:0"], "step must be positive"),
     (["solve", "case1", "--speeds", "0:100"], "START:STOP:STEP"),
-    (["solve", "case1", "--solver", "multimode", "--modes", "500"], "n_modes"),
+    (["solve", "case1", "--solver", "multimode", "--modes", "500"], "--modes 500"),
 ])
 def test_cli_solve_errors(capsys, argv, msg):
     assert main(argv) == 2

@@ -160,6 +160,24 @@ def test_failed_point_is_a_result():
     assert np.isnan(rows[1]["critical_wind_speed"])
 
 
+def test_point_with_a_bug_says_where(monkeypatch):
+    """A failed point is a result, but an exception that bad input cannot
+    cause (here a TypeError inside the solver) is reported as a bug with
+    where it happened, not as if the point's parameters were wrong."""
+    from flutterbench.solvers.frequency import multimode
+
+    def broken(self, ctx, job):
+        raise TypeError("unsupported operand")
+    monkeypatch.setattr(multimode.MultimodeSolver, "_compute", broken)
+    s = spec_of(BASE)
+    rows = [solve_point(t) for t in tasks(s)]
+    bad = [r for r in rows if r["status"] == "failed"]
+    assert bad and all("TypeError: unsupported operand (a bug" in r["reason"]
+                       and "test_studies.py" in r["reason"] for r in bad)
+    good = [r for r in rows if r["status"] == "flutter"]
+    assert good and all("a bug" not in r["reason"] for r in good)
+
+
 def test_scaled_point_equals_single_solve_of_rebuilt_model():
     """A stiffness-scaled, derivative-scaled, damped point against the solve
     of case 1 rebuilt with stiffer sections and the scaled derivative set."""

@@ -51,7 +51,10 @@ mass = 0.05
 A2 = 0.1
 """
 
-#: about 30 cheap points, for the interrupt tests
+#: cheap points for the interrupt tests: enough of them (about 6 s on 2 idle
+#: workers) that the study is still running when the signal arrives, also on a
+#: loaded machine (with 30 it once finished first)
+N_LONG = 60
 LONG = """\
 case = "case1"
 solvers = ["multimode"]
@@ -60,7 +63,7 @@ speeds = "0:180:10"
 modes = 4
 [grid]
 damping = [%s]
-""" % ", ".join(f"{0.0005 * k:.4f}" for k in range(30))
+""" % ", ".join(f"{0.0002 * k:.4f}" for k in range(N_LONG))
 
 
 def data_only(ds):
@@ -224,7 +227,7 @@ def _interrupt(tmp_path, sig, min_parts=4):
             proc.wait()
     assert not out.exists(), "the study finished before it was interrupted"
     rows = Checkpoint(out, load_study(study).digest()).load()
-    assert min_parts <= len(rows) < 30
+    assert min_parts <= len(rows) < N_LONG
     return out, rows, proc.returncode, err
 
 
@@ -234,7 +237,7 @@ def _resume(out, rows, scheduler):
         run_study(spec, out, scheduler=scheduler, progress=False)
     ds = run_study(spec, out, scheduler=scheduler, resume=True, progress=False)
     assert ds.attrs["points_resumed"] == len(rows)
-    assert ds.attrs["points_computed"] == 30 - len(rows)
+    assert ds.attrs["points_computed"] == N_LONG - len(rows)
     assert ds.attrs["n_missing"] == 0 and (ds["status"] == "flutter").all()
     assert not Checkpoint(out, spec.digest()).exists()
     # the checkpointed cells are kept as they were, not recomputed

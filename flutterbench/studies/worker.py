@@ -21,11 +21,17 @@ import functools
 import os
 import threading
 import time
+import traceback
 import warnings
 
 import numpy as np
 
 FAILED = "failed"
+
+
+#: exceptions a point's parameters can cause (bad input, no convergence); any
+#: other is a bug, and its reason says where it happened
+INPUT_ERRORS = (ValueError, OSError, ArithmeticError, RuntimeError, np.linalg.LinAlgError)
 
 
 def failed_row(index, reason: str = "") -> dict:
@@ -154,6 +160,12 @@ def solve_point(task: dict) -> dict:
                        certificate=str(ds.attrs.get("certificate_status", "")))
         except Exception as exc:  # noqa: BLE001 - a failed point is a result
             out["reason"] = f"{type(exc).__name__}: {exc}"
+            if not isinstance(exc, INPUT_ERRORS):
+                # not bad input but a bug: keep where it happened (the study goes on)
+                where = traceback.extract_tb(exc.__traceback__)[-3:]
+                out["reason"] += " (a bug, please report; at " + " <- ".join(
+                    f"{os.path.basename(f.filename)}:{f.lineno} {f.name}"
+                    for f in reversed(where)) + ")"
     msgs = list(dict.fromkeys(caught))
     out["warnings"] = " | ".join(msgs)[:2000]
     out["solve_time"] = time.perf_counter() - t0
