@@ -51,10 +51,8 @@ mass = 0.05
 A2 = 0.1
 """
 
-#: cheap points for the interrupt tests: enough of them (about 6 s on 2 idle
-#: workers) that the study is still running when the signal arrives, also on a
-#: loaded machine (with 30 it once finished first)
-N_LONG = 60
+#: cheap points for the interrupt tests (about 3 s on 2 idle workers)
+N_LONG = 30
 LONG = """\
 case = "case1"
 solvers = ["multimode"]
@@ -63,7 +61,7 @@ speeds = "0:180:10"
 modes = 4
 [grid]
 damping = [%s]
-""" % ", ".join(f"{0.0002 * k:.4f}" for k in range(N_LONG))
+""" % ", ".join(f"{0.0005 * k:.4f}" for k in range(N_LONG))
 
 
 def data_only(ds):
@@ -80,6 +78,12 @@ def free_port():
 
 def flutterbench_cmd(*args):
     return [sys.executable, "-m", "flutterbench", *args]
+
+
+#: the CLI with Ctrl-C handled as in a terminal: a test run in the background
+#: (``cmd &``, nohup) ignores SIGINT, and a child inherits that
+INTERACTIVE = ("import signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
+               "from flutterbench.cli import main; sys.exit(main(sys.argv[1:]))")
 
 
 @pytest.fixture(scope="module")
@@ -208,9 +212,9 @@ def _interrupt(tmp_path, sig, min_parts=4):
     study.write_text(LONG)
     out = tmp_path / "long.nc"
     parts = tmp_path / "long.nc.parts"
-    proc = subprocess.Popen(flutterbench_cmd("study", str(study), "-o", str(out), "--workers",
-                                             "2", "--no-progress", "--checkpoint-interval",
-                                             "0.01"),
+    proc = subprocess.Popen([sys.executable, "-c", INTERACTIVE, "study", str(study), "-o",
+                             str(out), "--workers", "2", "--no-progress",
+                             "--checkpoint-interval", "0.01"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             start_new_session=True)
     try:
