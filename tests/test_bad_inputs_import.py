@@ -10,12 +10,11 @@ import socket
 
 import numpy as np
 import pytest
-import scipy.io as sio
-import scipy.sparse as sp
 
 from flutterbench.cli import main
 
 from test_bad_inputs import one_line
+from test_import_files import matrix_case
 
 DOFS = [(n, c) for n in (1, 2, 3) for c in ("uy", "uz", "rx")]
 K9 = (np.diag([2.0, 3.0, 4.0] * 3) - 0.5 * np.eye(9, k=3) - 0.5 * np.eye(9, k=-3))
@@ -24,15 +23,7 @@ M9 = np.eye(9)
 
 def _model(tmp_path, K=K9, M=M9, deck="stations = [1, 2, 3]\n", model=""):
     """A 3-node matrix-market model in tmp_path; returns the case file path."""
-    sio.mmwrite(str(tmp_path / "k.mtx"), sp.coo_matrix(K))
-    sio.mmwrite(str(tmp_path / "m.mtx"), sp.coo_matrix(M))
-    (tmp_path / "dofs.csv").write_text("".join(f"{n},{c}\n" for n, c in DOFS))
-    (tmp_path / "nodes.csv").write_text("1,0,0,0\n2,10,0,0\n3,20,0,0\n")
-    p = tmp_path / "case.toml"
-    p.write_text(f'[model]\nformat = "matrix-market"\nstiffness = "k.mtx"\nmass = "m.mtx"\n'
-                 f'dofs = "dofs.csv"\nnodes = "nodes.csv"\n{model}'
-                 f'[deck]\nwidth = 1.0\n{deck}')
-    return str(p)
+    return str(matrix_case(tmp_path, K, M, DOFS, (1, 2, 3), deck, model, symmetry=None))
 
 
 def test_the_small_model_is_valid(tmp_path, capsys):

@@ -188,16 +188,27 @@ def _mm(path, A, symmetry="general"):
     sio.mmwrite(str(path), sp.coo_matrix(A), symmetry=symmetry)
 
 
-def _bad(tmp_path, K, M, dofs, stations="[1, 2]", extra_model=""):
-    _mm(tmp_path / "k.mtx", K)
-    _mm(tmp_path / "m.mtx", M)
+def matrix_case(tmp_path, K, M, dofs, nodes, deck, model="", name="case.toml",
+                symmetry="general"):
+    """A matrix-market model in tmp_path: k.mtx, m.mtx, dofs.csv (``dofs``:
+    (node, component) per row), nodes.csv (``nodes``: node ids along x, 10 m
+    apart) and the case file ``name`` (extra ``model`` keys, ``deck`` lines);
+    returns the case file's path."""
+    _mm(tmp_path / "k.mtx", K, symmetry)
+    _mm(tmp_path / "m.mtx", M, symmetry)
     (tmp_path / "dofs.csv").write_text("".join(f"{n},{c}\n" for n, c in dofs))
-    (tmp_path / "nodes.csv").write_text("1,0,0,0\n2,10,0,0\n")
-    p = tmp_path / "bad.toml"
+    (tmp_path / "nodes.csv").write_text("".join(f"{n},{10 * i},0,0\n"
+                                                for i, n in enumerate(nodes)))
+    p = tmp_path / name
     p.write_text(f'[model]\nformat = "matrix-market"\nstiffness = "k.mtx"\nmass = "m.mtx"\n'
-                 f'dofs = "dofs.csv"\nnodes = "nodes.csv"\n{extra_model}'
-                 f'[deck]\nwidth = 1.0\nstations = {stations}\n')
+                 f'dofs = "dofs.csv"\nnodes = "nodes.csv"\n{model}'
+                 f'[deck]\nwidth = 1.0\n{deck}')
     return p
+
+
+def _bad(tmp_path, K, M, dofs, stations="[1, 2]", extra_model=""):
+    return matrix_case(tmp_path, K, M, dofs, (1, 2), f"stations = {stations}\n", extra_model,
+                       "bad.toml")
 
 
 GOOD_DOFS = [(n, c) for n in (1, 2) for c in ("uy", "uz", "rx")]
