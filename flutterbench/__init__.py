@@ -26,3 +26,5 @@ from .api import (build_problem, list_cases, list_solvers, load_case,  # noqa: E
 
 __all__ = ["__version__", "build_problem", "list_cases", "list_solvers", "load_case",
            "load_result", "save_result", "solve"]
+from .api import plot  # noqa: E402
+__all__ += ["plot"]

@@ -14,6 +14,7 @@ from .errors import InputTypeError
 
 __all__ = ["build_problem", "list_cases", "list_solvers", "load_case", "load_result",
            "save_result", "solve"]
+__all__ += ["plot"]
 
 
 def load_case(name_or_path):
@@ -88,3 +89,16 @@ def save_result(ds, path):
     """Write a result Dataset to netCDF (complex values and flags round-trip)."""
     from .results import save_result as _save
     return _save(ds, path)
+
+
+def plot(result, *, k_method=False, stations=None, speed=None, title=None):
+    """A matplotlib Figure of a result (a Dataset or the path of a saved one).
+
+    A flutter result: the in-wind frequency and damping ratio per branch
+    against wind speed (``k_method=True`` adds ``k_method_damping`` dashed);
+    a buffeting result: RMS against wind speed at ``stations`` and spectra at
+    ``speed`` (:func:`flutterbench.plots.plot`).  The figure is not shown;
+    ``fig.savefig("result.png")`` writes it.
+    """
+    from .plots import plot as _plot
+    return _plot(result, k_method=k_method, stations=stations, speed=speed, title=title)
