@@ -117,18 +117,24 @@ def test_nan_and_flagged_points_are_gaps_with_reasons(results):
     f[2, 0] = z[2, 0] = np.nan                # no oscillatory eigenvalue: NaN
     f[3, 1] = z[3, 1] = 0.0                   # a placeholder zero, flagged unconverged
     conv[3, 1] = False
+    f[1, 0] = z[1, 0] = 0.0                   # a placeholder zero, flagged overdamped only
+    over = np.zeros(f.shape, bool)
+    over[1, 0] = True
+    ds["overdamped"] = (("wind_speed", "mode"), over, {"units": "1", "long_name": "overdamped"})
     status = np.where(before, "overdamped", "ok").astype(object)
-    status[2, 0], status[3, 1] = "overdamped", "not converged"
+    status[1, 0] = status[2, 0] = "overdamped"
+    status[3, 1] = "not converged"
     ds["point_status"] = (("wind_speed", "mode"), status.astype(str),
                           {"units": "1", "long_name": "point status"})
     fig = fb.plot(ds)
     gap = check_curves(fig, ds)
-    assert gap.sum() == before.sum() + 2
-    y = lines(fig.axes[0], "frequency")[1].get_ydata()
-    assert np.isnan(y[3])
+    assert gap.sum() == before.sum() + 3
+    for j, i in ((0, 1), (0, 2), (1, 3)):
+        assert np.isnan(lines(fig.axes[0], "frequency")[j].get_ydata()[i])
+        assert np.isnan(lines(fig.axes[1], "damping")[j].get_ydata()[i])
     (note,) = [t for t in fig.texts if t.get_gid() == "footnote"]
     assert "not converged: 1" in note.get_text()
-    assert f"overdamped: {before.sum() + 1}" in note.get_text()
+    assert f"overdamped: {before.sum() + 2}" in note.get_text()
 
 
 def test_no_flutter_in_range_has_no_marker_and_says_so(results):
