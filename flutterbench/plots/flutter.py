@@ -27,6 +27,8 @@ from ._common import axis_label, pyplot, wrap
 
 #: the variables a flutter result must hold to be plotted
 FLUTTER_VARIABLES = ("frequency", "damping_ratio")
+#: one marker per ten branches (the colours repeat after ten)
+_MARKERS = (".", "x", "+", "1")
 
 
 def check_flutter(ds, *, k_method=False, source="result"):
@@ -145,9 +147,10 @@ def plot_flutter(ds, *, k_method=False, title=None):
     handles = []
     for j, mode in enumerate(ds.mode.values):
         c = f"C{j % 10}"
-        (h,) = ax_f.plot(U, f[:, j], "-", color=c, lw=1.4, marker=".", ms=3,
+        mk = _MARKERS[(j // 10) % len(_MARKERS)]
+        (h,) = ax_f.plot(U, f[:, j], "-", color=c, lw=1.4, marker=mk, ms=3,
                          label=_branch_label(ds, mode), gid="frequency")
-        ax_z.plot(U, z[:, j], "-", color=c, lw=1.4, marker=".", ms=3, gid="damping",
+        ax_z.plot(U, z[:, j], "-", color=c, lw=1.4, marker=mk, ms=3, gid="damping",
                   label="_nolegend_")
         handles.append(h)
         if g is not None:
@@ -168,8 +171,7 @@ def plot_flutter(ds, *, k_method=False, title=None):
     su = ds.wind_speed.attrs.get("units", "m s-1")
     ax_z.set_xlabel(axis_label("wind speed U", su))
     ax_f.set_ylabel(axis_label("in-wind frequency", ds.frequency.attrs.get("units", "Hz")))
-    ax_z.set_ylabel(axis_label(ds.damping_ratio.attrs.get("long_name", "damping ratio"),
-                               ds.damping_ratio.attrs.get("units", "1")))
+    ax_z.set_ylabel(axis_label("damping ratio", ds.damping_ratio.attrs.get("units", "1")))
     for ax in (ax_f, ax_z):
         ax.grid(alpha=0.3)
     fig.legend(handles=handles, loc="outside right upper", fontsize=8,
