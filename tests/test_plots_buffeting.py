@@ -48,7 +48,10 @@ def buffeting_dataset(speeds=(10.0, 20.0, 30.0, 40.0, 50.0, 60.0), u_cr=55.0,
          "peak_displacement": (dims, 3.6 * rms, attrs),
          "psd_displacement": (dims + ("frequency",), psd,
                               {"units": "m2 Hz-1 or rad2 Hz-1", "long_name": "spectrum"}),
-         "stable": (("wind_speed",), stable, {"units": "1", "long_name": "stable"})},
+         "stable": (("wind_speed",), stable, {"units": "1", "long_name": "stable"}),
+         "reason": (("wind_speed",), np.where(stable, "", "at or above the flutter speed"),
+                    {"units": "1", "long_name": "reason"}),
+         "flutter_wind_speed": ((), u_cr, {"units": "m s-1", "long_name": "flutter speed"})},
         coords={"wind_speed": ("wind_speed", U, {"units": "m s-1", "long_name": "wind speed"}),
                 "station": ("station", st, {"units": "1", "long_name": "station"}),
                 "station_position": ("station", x, {"units": "m", "long_name": "position"}),
@@ -99,7 +102,11 @@ def test_rms_and_spectra_at_default_stations_and_speed():
         (span,) = [p for p in ax_r.patches if p.get_gid() == "unstable"]
         x0, x1 = span.get_x(), span.get_x() + span.get_width()
         assert x0 == pytest.approx(55.0) and x1 == pytest.approx(60.0)
+        (fl,) = lines(ax_r, "flutter-speed")
+        assert list(fl.get_xdata()) == [55.0, 55.0]
     assert "spectra at U = 50 m/s" in fig._suptitle.get_text()
+    (note,) = [t for t in fig.texts if t.get_gid() == "footnote"]
+    assert note.get_text() == "no response at 60 m/s: at or above the flutter speed"
 
 
 def test_default_stations_follow_positions_not_numbers():
@@ -125,9 +132,13 @@ def test_chosen_stations_and_speed():
 def test_zero_psd_values_are_left_out_on_log_axes():
     ds = buffeting_dataset()
     ds.psd_displacement.values[:, :, :, :5] = 0.0
+    ds.psd_displacement.values[:, :, :, 7] = np.nan
     fig = fb.plot(ds, stations=[5])
-    y = np.asarray(lines(fig.axes[3], "psd")[0].get_ydata(), float)
-    assert np.isnan(y[:5]).all() and np.isfinite(y[5:]).all()
+    (ln,) = lines(fig.axes[3], "psd")
+    keep = np.r_[5:7, 8:ds.sizes["frequency"]]
+    np.testing.assert_array_equal(ln.get_xdata(), ds.frequency.values[keep])
+    ref = ds.psd_displacement.sel(wind_speed=50.0, station=5, component="lateral").values
+    np.testing.assert_array_equal(ln.get_ydata(), ref[keep])
 
 
 def test_no_stable_speed():
@@ -185,3 +196,13 @@ def test_cli_bad_buffeting_options(tmp_path, capsys, argv, words):
     for w in words:
         assert w in lines_[0]
     assert not path.with_suffix(".png").exists()
+
+
+def test_many_reasons_are_summarised():
+    ds = buffeting_dataset(speeds=np.arange(10.0, 100.0, 10.0), u_cr=15.0)
+    ds["reason"] = ("wind_speed", np.array([""] + [f"reason {i}" for i in range(1, 9)]))
+    (note,) = [t for t in fb.plot(ds).texts if t.get_gid() == "footnote"]
+    rows = note.get_text().splitlines()
+    assert rows[:5] == [f"no response at {10 * (i + 1)} m/s: reason {i}" for i in range(1, 6)]
+    assert rows[5] == ("no response at 70, 80, 90 m/s: 3 further reasons (the result's "
+                       "'reason' variable)")

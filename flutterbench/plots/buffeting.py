@@ -11,13 +11,17 @@ NaN (and ``stable`` false where the result has that variable).
 The figure has two rows and one column per component:
 
 - top: RMS displacement against wind speed at each chosen station (NaN
-  speeds are gaps; the unstable range is shaded),
-- bottom: the displacement spectra at one wind speed, log-log.
+  speeds are gaps; the unstable range is shaded, ``flutter_wind_speed``
+  dashed where the result has it, the footnote gives each unstable speed's
+  ``reason``),
+- bottom: the displacement spectra at one wind speed, log-log (points that
+  are zero, negative or NaN are left out).
 
 Default stations: the one nearest mid-span and the one nearest quarter-span
 (of the range of ``station_position``); default speed: the highest stable
 speed, marked by a dotted line on the top row.  Artists carry a ``gid``
-(``"rms"``, ``"psd"``, ``"unstable"``, ``"spectra-speed"``) for inspection.
+(``"rms"``, ``"psd"``, ``"unstable"``, ``"spectra-speed"``, ``"flutter-speed"``,
+``"footnote"``) for inspection.
 """
 from __future__ import annotations
 
@@ -32,6 +36,8 @@ from ._common import format_ranges, format_values, pyplot, wrap
 COMPONENT_UNITS = {"lateral": "m", "vertical": "m", "torsional": "rad"}
 BUFFETING_VARIABLES = ("rms_displacement", "psd_displacement")
 _DIMS = ("wind_speed", "station", "component")
+#: reasons for missing responses listed in the footnote, at most
+_MAX_REASONS = 5
 
 
 def is_buffeting(ds) -> bool:
@@ -195,6 +201,7 @@ def plot_buffeting(ds, *, stations=None, speed=None, title=None):
     fig, axes = plt.subplots(2, len(comps), figsize=(4.2 * len(comps), 7.2),
                              layout="constrained", squeeze=False)
     spans = _unstable_spans(U, ok)
+    u_cr = float(ds.flutter_wind_speed) if "flutter_wind_speed" in ds else np.nan
     for k, comp in enumerate(comps):
         unit = COMPONENT_UNITS.get(comp, ds.rms_displacement.attrs.get("units", ""))
         ax_r, ax_p = axes[0, k], axes[1, k]
@@ -207,15 +214,19 @@ def plot_buffeting(ds, *, stations=None, speed=None, title=None):
                 f = _frequencies(ds, i_speed)
                 p = np.asarray(psd.isel(wind_speed=i_speed).sel(station=s, component=comp)
                                .values, float)
-                keep = (f > 0) & (p > 0) & np.isfinite(p)
-                ax_p.plot(np.where(keep, f, np.nan), np.where(keep, p, np.nan), "-",
-                          color=f"C{j % 10}", lw=1.1, label=lab, gid="psd")
+                keep = (f > 0) & (p > 0) & np.isfinite(p) & np.isfinite(f)
+                ax_p.plot(f[keep], p[keep], "-", color=f"C{j % 10}", lw=1.1, label=lab,
+                          gid="psd")
         if i_speed is not None:
             ax_r.axvline(U[i_speed], color="0.4", ls=":", lw=1, gid="spectra-speed",
                          label=f"spectra below: {U[i_speed]:g} m/s" if k == 0 else "_nolegend_")
+        if np.isfinite(u_cr):
+            ax_r.axvline(u_cr, color="k", ls="--", lw=1, gid="flutter-speed",
+                         label=f"flutter speed of the basis:\n{u_cr:g} m/s" if k == 0
+                         else "_nolegend_")
         for n, (a, b) in enumerate(spans):
             ax_r.axvspan(a, b, color="0.85", gid="unstable",
-                         label="at or above flutter:\nno response" if n == 0 else "_nolegend_")
+                         label="unstable: no response" if n == 0 else "_nolegend_")
         ax_r.set_title(f"{comp}", fontsize=10)
         ax_r.set_xlabel("wind speed U (m/s)")
         ax_r.set_ylabel(f"RMS {comp} displacement ({unit})")
@@ -231,7 +242,32 @@ def plot_buffeting(ds, *, stations=None, speed=None, title=None):
             ax.grid(alpha=0.3, which="both" if ax is ax_p else "major")
     axes[0, 0].legend(fontsize=8)
     fig.suptitle(title if title is not None else _title(ds, U, i_speed), fontsize=11)
+    note = _footnote(ds, U, ok)
+    if note:
+        n_lines = note.count("\n") + 1
+        fig.get_layout_engine().set(rect=(0, 0.02 + 0.022 * n_lines, 1,
+                                          0.98 - 0.022 * n_lines))
+        fig.text(0.01, 0.01, note, fontsize=7, va="bottom", ha="left", gid="footnote")
     return fig
+
+
+def _footnote(ds, U, ok):
+    """The speeds without a response, grouped by the result's ``reason``."""
+    if ok.all():
+        return ""
+    reasons = (np.asarray(ds.reason.values, str) if "reason" in ds
+               else np.full(len(U), "", dtype=object))
+    lines = []
+    kinds = list(dict.fromkeys(reasons[~ok]))
+    for r in kinds[:_MAX_REASONS]:
+        at = U[~ok & (reasons == r)]
+        lines.append(wrap(f"no response at {format_values(at, 'm/s')}"
+                          + (f": {r}" if r else ""), 140))
+    if len(kinds) > _MAX_REASONS:
+        at = U[~ok & ~np.isin(reasons, kinds[:_MAX_REASONS])]
+        lines.append(f"no response at {format_values(at, 'm/s')}: {len(kinds) - _MAX_REASONS} "
+                     f"further reasons (the result's 'reason' variable)")
+    return "\n".join(lines)
 
 
 def _title(ds, U, i_speed):
