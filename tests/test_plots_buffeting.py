@@ -11,6 +11,7 @@ Dataset.
 import numpy as np
 import pytest
 import xarray as xr
+from scipy.integrate import trapezoid
 
 import flutterbench as fb
 from flutterbench.cli import main
@@ -36,7 +37,7 @@ def buffeting_dataset(speeds=(10.0, 20.0, 30.0, 40.0, 50.0, 60.0), u_cr=55.0,
             rms[i, :, c] = a * shape
             zeta = 0.01 + 0.02 * abs(1 - u / u_cr)
             peak = 1.0 / ((1 - (f / fn[c]) ** 2) ** 2 + (2 * zeta * f / fn[c]) ** 2)
-            psd[i, :, c] = (a * shape[:, None]) ** 2 * peak / np.trapezoid(peak, f)
+            psd[i, :, c] = (a * shape[:, None]) ** 2 * peak / trapezoid(peak, f)
     stable = U < u_cr
     rms[~stable] = np.nan
     psd[~stable] = np.nan
