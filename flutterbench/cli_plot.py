@@ -114,13 +114,12 @@ def _plot(p):
                    help="resolution of a .png (default 150)")
 
     def run(args):
-        if args.output is not None:
-            check_figure_output(args.output)
+        out = None if args.output is None else check_figure_output(args.output)
         from .plots import read_result, result_kind
         ds = read_result(args.result)
         kind = result_kind(ds, source=args.result)
-        out = (check_figure_output(args.output) if args.output is not None
-               else check_figure_output(Path(args.result).with_suffix(".png"), default=True))
+        if out is None:
+            out = check_figure_output(Path(args.result).with_suffix(".png"), default=True)
         options = _check_options(args, ds, kind)
         import matplotlib
         matplotlib.use("Agg")

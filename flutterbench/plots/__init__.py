@@ -55,7 +55,7 @@ def result_kind(ds, source="result") -> str:
     if kind is not None and kind not in KINDS:
         raise ValueError(f"{source}: result_kind {kind!r} has no plot (plots exist for "
                          f"{', '.join(KINDS)} results)")
-    if kind == "buffeting" or is_buffeting(ds):
+    if is_buffeting(ds):
         check_buffeting(ds, source)
         return "buffeting"
     if "frequency" not in ds or "damping_ratio" not in ds or "wind_speed" not in ds.dims:
