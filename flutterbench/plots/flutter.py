@@ -37,7 +37,9 @@ def check_flutter(ds, *, k_method=False, source="result"):
     if missing:
         raise ValueError(f"{source}: not a flutterbench flutter result (lacks "
                          f"{', '.join(missing)})")
-    for name in FLUTTER_VARIABLES:
+    names = FLUTTER_VARIABLES + (("k_method_damping",) if k_method and "k_method_damping" in ds
+                                 else ())
+    for name in names:
         dims = set(ds[name].dims)
         if dims != {"wind_speed", "mode"}:
             extra = sorted(dims - {"wind_speed", "mode"})
