@@ -23,6 +23,7 @@ from flutterbench.aero import CONVENTIONS, FlutterDerivatives, TheodorsenDerivat
 from flutterbench.cases import Case, uniform_deck
 from flutterbench.cases.deck import SUPPORTS
 from flutterbench.structure import Section
+from flutterbench.wind import StaticCoefficients
 
 # stiffness and mass magnitudes of bridge decks, a few decades either side
 positive = st.floats(min_value=1e-2, max_value=1e2, allow_nan=False)
@@ -401,3 +402,15 @@ def harmonic_motions(draw):
     parts = draw(st.lists(_floats(-1.0, 1.0), min_size=6, max_size=6))
     h, p, a = (complex(parts[2 * i], parts[2 * i + 1]) for i in range(3))
     return h, p, 0.05 * a
+
+
+@st.composite
+def static_coefficients(draw):
+    """Mean-wind coefficients of a deck section (:class:`flutterbench.wind.StaticCoefficients`)
+    over the ranges of bridge decks and bluff sections: depth 0.5-15 m, C_D 0-3, slopes
+    -10..10 per rad, C_L and C_M -1..1."""
+    return StaticCoefficients(
+        depth=draw(_floats(0.5, 15.0)), drag=draw(_floats(0.0, 3.0)),
+        drag_slope=draw(_floats(-10.0, 10.0)), lift=draw(_floats(-1.0, 1.0)),
+        lift_slope=draw(_floats(-10.0, 10.0)), moment=draw(_floats(-1.0, 1.0)),
+        moment_slope=draw(_floats(-10.0, 10.0)))
