@@ -13,6 +13,7 @@ from .case import Case
 from .case1 import case1
 from .casefile import CaseFileError, load_case_file
 from .deck import uniform_deck
+from .wind_tables import load_wind_tables, require_wind_tables
 
 _BUILTIN: dict[str, tuple[Callable[[], Case], str]] = {
     "case1": (case1, "Hua et al. (2007) 4.1: simply supported thin-airfoil beam, 300 m"),
@@ -69,4 +70,5 @@ def get_case(name_or_path) -> Case:
 
 
 __all__ = ["Case", "build_problem", "CaseFileError", "case1", "get_case", "list_cases",
-           "load_case_file", "register_case", "uniform_deck"]
+           "load_case_file", "register_case", "uniform_deck", "load_wind_tables",
+           "require_wind_tables"]

@@ -5,7 +5,9 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..aero.matrices import check_air_density
+from ..errors import InputTypeError
 from ..structure import Structure
+from ..wind import StaticCoefficients, WindField
 
 
 @dataclass(frozen=True)
@@ -37,6 +39,11 @@ class Case:
     system : MatrixSystem or ModalSystem, optional
         An imported model (the ``[model]`` table of a case file) instead of
         a structure.
+    static : StaticCoefficients, optional
+        Mean-wind coefficients of the deck section (the ``[static]`` table;
+        None: not given).  Needed by the buffeting response only.
+    wind : WindField, optional
+        Turbulence of the wind (the ``[wind]`` table; None: not given).
     """
 
     name: str
@@ -49,6 +56,8 @@ class Case:
     mass_kind: str = "lumped"
     derivative_options: dict = field(default_factory=dict)
     system: object = None
+    static: StaticCoefficients | None = None
+    wind: WindField | None = None
 
     def __post_init__(self):
         if (self.structure is None) == (self.system is None):
@@ -60,6 +69,12 @@ class Case:
         if self.system is None and self.mass_kind not in ("lumped", "consistent"):
             raise ValueError(
                 f"mass_kind must be 'lumped' or 'consistent', got {self.mass_kind!r}")
+        if self.static is not None and not isinstance(self.static, StaticCoefficients):
+            raise InputTypeError(f"static must be a StaticCoefficients or None, got "
+                                 f"{type(self.static).__name__}")
+        if self.wind is not None and not isinstance(self.wind, WindField):
+            raise InputTypeError(f"wind must be a WindField or None, got "
+                                 f"{type(self.wind).__name__}")
 
     def model(self):
         """What :func:`~flutterbench.structure.natural_modes` takes: the
@@ -72,6 +87,12 @@ class Case:
 
     def with_structure(self, structure: Structure) -> "Case":
         return replace(self, structure=structure)
+
+    def with_wind(self, static=None, wind=None) -> "Case":
+        """A copy with the given ``[static]`` and ``[wind]`` tables (None keeps
+        the case's own)."""
+        return replace(self, static=self.static if static is None else static,
+                       wind=self.wind if wind is None else wind)
 
     def with_derivatives(self, derivatives, **options) -> "Case":
         """A copy with another derivative set (name, path or set) and options."""

@@ -30,6 +30,8 @@ A uniform deck looks like::
     [damping]                    # optional; no table: undamped
     ratio = 0.005
 
+    [static] and [wind]          # optional: the buffeting inputs (see .wind_tables)
+
 A ``[frame]`` table instead of ``[deck]`` describes any frame of beams,
 trusses, point masses, springs and rigid links (see :mod:`.frame`).  A
 ``[model]`` table imports a model from another finite-element program (its
@@ -61,6 +63,7 @@ from ._fields import CaseFileError, Fields
 from .case import Case
 from .deck import SUPPORTS, uniform_deck
 from .frame import build_frame
+from .wind_tables import read_wind_tables
 
 DEFAULT_EA_FACTOR = 1.0e3  # EA = 1e3 x max(EI)/m^2 when not given (see docs)
 MASS_KINDS = ("lumped", "consistent")
@@ -69,7 +72,8 @@ LONG_SPAN = 1.0e4
 #: Radius of gyration of a deck section over its width, sqrt(I_m / m) / B,
 #: outside which a case file warns (bridge decks: about 0.2-0.5).
 GYRATION_RANGE = (0.05, 2.0)
-_TOP = ("name", "description", "mass_kind", "deck", "frame", "aero", "damping", "model")
+_TOP = ("name", "description", "mass_kind", "deck", "frame", "aero", "damping", "model",
+        "static", "wind")
 _SECTION = ("EI_vertical", "EI_lateral", "GJ", "mass", "mass_moment")
 
 
@@ -202,9 +206,11 @@ def load_case_file(path) -> Case:
         assumptions = ()
         st = build_frame(f, data["frame"], name, description)
     rho, ratio, derivatives, options = _wind_and_damping(f, data, path)
+    static, wind = read_wind_tables(f, data, path.parent)
     return Case(name=name, structure=st, air_density=rho,
                 derivatives=derivatives, damping_ratio=ratio, description=description,
-                assumptions=assumptions, mass_kind=mass_kind, derivative_options=options)
+                assumptions=assumptions, mass_kind=mass_kind, derivative_options=options,
+                static=static, wind=wind)
 
 
 def _imported_case(f: Fields, data, path) -> Case:
@@ -226,11 +232,13 @@ def _imported_case(f: Fields, data, path) -> Case:
     except ModelFileError as exc:
         raise CaseFileError(f"{path}: [model]: {exc}") from None
     rho, ratio, derivatives, options = _wind_and_damping(f, data, path)
+    static, wind = read_wind_tables(f, data, path.parent)
     kind = "modal data" if not system.physical else "matrices"
     return Case(name=name, structure=None, system=system, air_density=rho,
                 derivatives=derivatives, damping_ratio=ratio, description=description,
                 assumptions=(f"imported model ({kind}): {data['model'].get('format')}",),
-                mass_kind=system.mass_kind, derivative_options=options)
+                mass_kind=system.mass_kind, derivative_options=options,
+                static=static, wind=wind)
 
 
 def _wind_and_damping(f: Fields, data, path):
