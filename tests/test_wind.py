@@ -11,7 +11,9 @@
 - buffeting matrix: the DATA.md forms written out here, and the IABSE 11c
   load matrix (with Davenport's chi) of the same benchmark;
 - quasi-steady derivatives against the buffeting forces through the
-  project's self-excited force code (:class:`flutterbench.aero.AeroelasticModel`).
+  project's self-excited force code (:class:`flutterbench.aero.AeroelasticModel`);
+- synthetic turbulence: variance within its statistical error, Welch spectra
+  and co-coherence against psd and R.
 """
 import numpy as np
 import pytest
@@ -22,7 +24,7 @@ from flutterbench.aero import AeroelasticModel, TheodorsenDerivatives
 from flutterbench.cases import uniform_deck
 from flutterbench.structure import Section, assemble
 from flutterbench.wind import (Admittance, StaticCoefficients, TabulatedAdmittance, WindField,
-                               get_admittance, quasi_steady_derivatives)
+                               get_admittance, quasi_steady_derivatives, simulate_turbulence)
 from flutterbench.wind.admittance import sears_squared
 from strategies import static_coefficients
 
@@ -237,3 +239,66 @@ def test_quasi_steady_thin_airfoil_is_theodorsen_at_low_K():
     for name, power in (("H1", 1), ("H3", 2), ("A1", 1), ("A3", 2)):
         assert np.isclose(K**power * th[name], K**power * qs[name], rtol=1e-3), name
     assert qs["H2"] == qs["A2"] == qs["H4"] == qs["A4"] == 0.0
+
+
+# ---------------------------------------------------------------- synthetic turbulence
+
+SIM_U, SIM_X, SIM_T, SIM_DT = 30.0, np.array([0.0, 20.0, 40.0]), 4096.0, 0.25
+
+
+@pytest.fixture(scope="module")
+def simulated():
+    w = field()
+    return w, simulate_turbulence(w, SIM_U, SIM_X, SIM_T, SIM_DT, seed=20261220)
+
+
+def test_simulated_variance_within_statistical_error(simulated):
+    """Over one period the variance at station j is sum_k S_k df |sum_m G_jm e^(i phi_mk)|^2:
+    mean sum_k S_k df (R_jj = 1), variance sum_k (S_k df)^2 (1 - sum_m G_jm^4) for
+    independent uniform phases."""
+    w, (t, u, ww) = simulated
+    n_t = len(t)
+    df = 1 / (n_t * SIM_DT)
+    f = df * np.arange(1, (n_t + 1) // 2)
+    assert u.shape == ww.shape == (n_t, 3) and np.allclose(t[1] - t[0], SIM_DT)
+    for c, series in (("u", u), ("w", ww)):
+        S = w.psd(c, SIM_U, f) * df
+        g4 = np.array([(w.coherence_factor(c, SIM_U, fk, SIM_X, rtol=1e-12) ** 4).sum(axis=1)
+                       for fk in f[::64]])
+        g4 = np.repeat(g4, 64, axis=0)[:f.size]   # smooth in f: sampled every 64th bin
+        mean, std = S.sum(), np.sqrt((S[:, None] ** 2 * (1 - g4)).sum(axis=0))
+        assert np.all(np.abs(series.var(axis=0) - mean) < 4 * std + 1e-3 * mean), c
+        assert np.all(np.abs(series.mean(axis=0)) < 1e-12 * w.sigma(c, SIM_U))
+
+
+def test_simulated_spectra_and_coherence(simulated):
+    """Welch estimates (31 half-overlapping Hann segments), averaged over frequency bands,
+    against psd and Davenport's coherence."""
+    from scipy.signal import csd, welch
+    w, (t, u, ww) = simulated
+    fs = 1 / SIM_DT
+    for c, s in (("u", u), ("w", ww)):
+        fw, P0 = welch(s[:, 0], fs=fs, nperseg=1024)
+        _, P1 = welch(s[:, 1], fs=fs, nperseg=1024)
+        _, C01 = csd(s[:, 0], s[:, 1], fs=fs, nperseg=1024)
+        for lo, hi in ((0.02, 0.1), (0.1, 0.3), (0.3, 1.0)):
+            band = (fw >= lo) & (fw < hi)
+            ratio = P0[band].mean() / w.psd(c, SIM_U, fw[band]).mean()
+            assert abs(ratio - 1) < 0.15, (c, lo, ratio)
+        for lo, hi in ((0.01, 0.1), (0.1, 0.3)):
+            band = (fw >= lo) & (fw < hi)
+            coh = (C01.real / np.sqrt(P0 * P1))[band].mean()
+            R = np.exp(-w.coherence[c] * fw[band] * 20.0 / SIM_U).mean()
+            assert abs(coh - R) < 0.08, (c, lo, coh, R)
+
+
+def test_simulated_full_coherence_is_one_series():
+    w = field(coherence=("full", "full"))
+    t, u, ww = simulate_turbulence(w, 20.0, [0.0, 50.0, 500.0], 512.0, 0.5, seed=3)
+    assert np.allclose(u, u[:, :1]) and np.allclose(ww, ww[:, :1])
+    # one period of a rank-1 spectral representation holds exactly sum_k S_k df
+    df = 1 / 512.0
+    f = df * np.arange(1, 512)
+    assert np.isclose(u[:, 0].var(), (w.psd("u", 20.0, f) * df).sum(), rtol=1e-10)
+    t2, u2, _ = simulate_turbulence(w, 20.0, [0.0, 50.0, 500.0], 512.0, 0.5, seed=3)
+    assert np.array_equal(u, u2)

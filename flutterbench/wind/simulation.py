@@ -5,10 +5,12 @@ cross-spectrum) as a sum of cosines at the frequencies f_k = k df,
 k = 1 .. N/2 - 1, df = 1 / (N dt) (Shinozuka & Deodatis 1991, Appl. Mech.
 Rev. 44(4):191-204; the multivariate form of Deodatis 1996, J. Eng. Mech.
 122(8):778-787), with the cross-spectral matrix factored as
-``S(f) R(f) = H H^T``, ``H = sqrt(S(f)) G(f)`` and G the coherence factor of
-:meth:`~.field.WindField.coherence_factor` (an eigen-decomposition instead of
-Deodatis' Cholesky factor, as in the proper-orthogonal-decomposition form of
-Di Paola 1998, Probab. Eng. Mech. 13(3):203-213)::
+``S(f) R(f) = H H^T``, ``H = sqrt(S(f)) G(f)`` and G the full eigen-factor
+of Davenport's coherence matrix R (all n eigenpairs: the factor of
+:meth:`~.field.WindField.coherence_factor` without truncation; an
+eigen-decomposition instead of Deodatis' Cholesky factor, as in the
+proper-orthogonal-decomposition form of Di Paola 1998, Probab. Eng. Mech.
+13(3):203-213)::
 
     c_j(t) = sum_k sum_m H_jm(f_k) sqrt(2 df) cos(2 pi f_k t + phi_mk)
 
@@ -29,8 +31,17 @@ from .field import COMPONENTS, WindField
 __all__ = ["simulate_turbulence"]
 
 
-def simulate_turbulence(wind: WindField, wind_speed, positions, duration, dt, seed=None,
-                        rtol=1e-6):
+def _factors(decay, freqs, wind_speed, x):
+    """Full eigen-factors G (n_f, n, n) of R(f) = exp(-C f |dx| / U), or None (full coherence)."""
+    if not decay or x.size == 1:
+        return None
+    dx = np.abs(x[:, None] - x[None, :])
+    R = np.exp(-(decay / wind_speed) * freqs[:, None, None] * dx)
+    lam, V = np.linalg.eigh(R)
+    return V * np.sqrt(np.clip(lam, 0.0, None))[:, None, :]
+
+
+def simulate_turbulence(wind: WindField, wind_speed, positions, duration, dt, seed=None):
     """Time series of u and w at the stations.
 
     Parameters
@@ -45,17 +56,22 @@ def simulate_turbulence(wind: WindField, wind_speed, positions, duration, dt, se
         Time step.
     seed : int or numpy.random.Generator, optional
         Seed of the random phases (the same seed gives the same record).
-    rtol : float
-        Accuracy of the coherence factor at each frequency.
 
     Returns
     -------
     t : ndarray, shape (n_t,), s
     u, w : ndarray, shape (n_t, n_stations), m/s
         Along the wind and upward, zero mean.
+
+    Notes
+    -----
+    The coherence matrix is factored exactly (all n eigenpairs, batched over
+    frequencies in blocks of about 2e6 matrix entries), so the cost grows as
+    n_t n^3; meant for the few stations of a verification, not a full deck.
     """
     if not isinstance(wind, WindField):
         raise TypeError(f"wind must be a WindField, got {type(wind).__name__}")
+    U = wind._speed(wind_speed)
     for name, v in (("duration", duration), ("dt", dt)):
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not (
                 math.isfinite(v) and v > 0):
@@ -64,19 +80,27 @@ def simulate_turbulence(wind: WindField, wind_speed, positions, duration, dt, se
     if n_t < 4:
         raise ValueError(f"duration / dt must be at least 4 steps, got {duration!r} / {dt!r}")
     x = np.asarray(positions, dtype=float)
-    if x.ndim != 1 or x.size == 0:
-        raise ValueError(f"positions must be a non-empty 1-D array (m), got shape {x.shape}")
+    if x.ndim != 1 or x.size == 0 or not np.all(np.isfinite(x)):
+        raise ValueError(f"positions must be a non-empty 1-D array of finite positions (m), "
+                         f"got shape {x.shape}")
     rng = np.random.default_rng(seed)
     df = 1.0 / (n_t * dt)
     freqs = df * np.arange(1, (n_t + 1) // 2)
     t = dt * np.arange(n_t)
+    block = max(1, int(2e6 // x.size**2))
     out = []
     for c in COMPONENTS:
-        S = wind.psd(c, wind_speed, freqs)
+        amp = np.sqrt(2 * df * wind.psd(c, U, freqs))
         coef = np.zeros((n_t, x.size), dtype=complex)
-        for k, fk in enumerate(freqs):
-            G = wind.coherence_factor(c, wind_speed, fk, x, rtol)
-            phases = np.exp(1j * rng.uniform(0.0, 2 * np.pi, G.shape[1]))
-            coef[k + 1] = math.sqrt(2 * df * S[k]) * (G @ phases)
+        for lo in range(0, freqs.size, block):
+            fk = freqs[lo:lo + block]
+            G = _factors(wind.coherence[c], fk, U, x)
+            if G is None:  # full coherence: one phase per frequency
+                phase = np.exp(1j * rng.uniform(0.0, 2 * np.pi, fk.size))
+                coef[lo + 1:lo + 1 + fk.size] = (amp[lo:lo + fk.size] * phase)[:, None]
+            else:
+                phase = np.exp(1j * rng.uniform(0.0, 2 * np.pi, (fk.size, x.size)))
+                coef[lo + 1:lo + 1 + fk.size] = amp[lo:lo + fk.size, None] * np.einsum(
+                    "kjm,km->kj", G, phase)
         out.append(n_t * np.fft.ifft(coef, axis=0).real)
     return t, out[0], out[1]
