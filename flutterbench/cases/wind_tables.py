@@ -39,8 +39,10 @@ __all__ = ["WIND_KEYS", "load_wind_tables", "read_static", "read_wind", "require
 
 #: The keys of a ``[wind]`` table.
 WIND_KEYS = ("spectrum", "intensity", "length_scale", "coherence", "admittance")
-_UNITS = {"depth": "m", "drag": "1", "drag_slope": "1/rad", "lift": "1 (upward)",
-          "lift_slope": "1/rad", "moment": "1 (nose-up)", "moment_slope": "1/rad"}
+_MEANING = {"depth": "the deck depth D in m", "drag": "C_D along the wind, normalised by D",
+            "drag_slope": "dC_D/dalpha per rad", "lift": "C_L upward, normalised by B",
+            "lift_slope": "dC_L/dalpha per rad", "moment": "C_M nose-up, normalised by B^2",
+            "moment_slope": "dC_M/dalpha per rad"}
 
 
 def _check_keys(f: Fields, table, where: str, valid) -> dict:
@@ -66,7 +68,7 @@ def read_static(f: Fields, table) -> StaticCoefficients:
     for key in STATIC_KEYS:
         v = table[key]
         if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise f.error(f"[static] {key} must be a number ({_UNITS[key]}), got {v!r}")
+            raise f.error(f"[static] {key} must be a number ({_MEANING[key]}), got {v!r}")
         values[key] = f.number(table, key, "static", "positive" if key == "depth" else None)
     return StaticCoefficients(**values)
 
@@ -109,8 +111,8 @@ def read_wind(f: Fields, table, base_dir) -> WindField:
     try:
         admittance = get_admittance(admittance, base_dir=base_dir)
     except ValueError as exc:
-        raise f.error(f"[wind] admittance: {exc} (a relative path is relative to "
-                      f"{Path(base_dir)})") from None
+        raise f.error(f"[wind] admittance: {exc} (a relative path is relative to the "
+                      f"file)") from None
     try:
         return WindField(spectrum, _per_component(f, table, "intensity", False),
                          _per_component(f, table, "length_scale", False),

@@ -227,5 +227,6 @@ def get_admittance(spec, base_dir=None) -> Admittance:
     if not p.is_file():
         what = "is a directory" if p.is_dir() else "is not an existing file"
         raise ValueError(f"admittance {str(spec)!r}: not one of {', '.join(ADMITTANCES)}, "
-                         f"and {p} {what} (a CSV table of |chi|^2 against f B / U)")
+                         f"and {p.resolve()} {what} (a CSV table of |chi|^2 against "
+                         f"f B / U)")
     return TabulatedAdmittance(p.resolve())
