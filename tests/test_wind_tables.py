@@ -144,3 +144,9 @@ def test_wind_file_refuses_other_tables(tmp_path):
         load_wind_tables(write(tmp_path, DECK, "w.toml"))
     with pytest.raises(CaseFileError, match="needs a \\[static\\] or a \\[wind\\] table"):
         load_wind_tables(write(tmp_path, "", "w.toml"))
+
+
+def test_misspelt_table_name_has_a_hint(tmp_path):
+    with pytest.raises(CaseFileError, match=r"unknown key 'statc' \(valid: .*static, wind\); "
+                                            r"did you mean 'static'\?"):
+        load_case_file(write(tmp_path, DECK + STATIC.replace("[static]", "[statc]")))

@@ -1,6 +1,7 @@
 """Typed reading of TOML tables with errors that name the file and the key."""
 from __future__ import annotations
 
+import difflib
 import math
 from pathlib import Path
 
@@ -38,8 +39,10 @@ class Fields:
         valid = set(required) | set(optional)
         for key in table:
             if key not in valid:
+                close = difflib.get_close_matches(str(key), sorted(valid), n=1, cutoff=0.6)
+                hint = f"; did you mean {close[0]!r}?" if close else ""
                 raise self.error(f"unknown key {self._name(where, repr(key))} "
-                                 f"(valid: {', '.join(sorted(valid))})")
+                                 f"(valid: {', '.join(sorted(valid))}){hint}")
         for key in required:
             if key not in table:
                 raise self.error(f"missing required key {self._name(where, repr(key))}")

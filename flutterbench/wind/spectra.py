@@ -93,8 +93,9 @@ def coherence_factor(decay, f, wind_speed, positions, rtol=1e-8) -> np.ndarray:
     ``V_r diag(sqrt(lambda_r))`` over the eigenvalues above ``rtol`` times a
     lower bound of the largest (the mean row sum ``1^T R 1 / n``), so that
     ``||R - G G^T||_2 <= rtol ||R||_2``; LAPACK's ``syevr`` computes only
-    those r eigenpairs.  One n x n matrix (R) is formed.  Full coherence
-    (``decay`` None or 0, or f = 0): r = 1, G = ones.
+    those r eigenpairs.  One n x n matrix (R, overwritten by the solver) is
+    formed besides the n x r factor.  Full coherence (``decay`` None or 0,
+    or f = 0): r = 1, G = ones.
 
     Parameters
     ----------
@@ -115,5 +116,6 @@ def coherence_factor(decay, f, wind_speed, positions, rtol=1e-8) -> np.ndarray:
     threshold = rtol * R.sum() / n
     w, V = scipy.linalg.eigh(R, subset_by_value=(threshold, np.inf), driver="evr",
                              overwrite_a=True, check_finite=False)
-    order = np.argsort(w)[::-1]
-    return V[:, order] * np.sqrt(w[order])
+    del R
+    V *= np.sqrt(w)
+    return V[:, ::-1]  # largest eigenvalue first
