@@ -81,7 +81,7 @@ class WindField:
     intensity: dict
     length_scale: dict
     coherence: dict
-    admittance: object = "unity"
+    admittance: object
 
     def __post_init__(self):
         if self.spectrum not in SPECTRA:
