@@ -186,7 +186,7 @@ def test_buffeting_matrix_iabse_11c():
     chi = np.sqrt(field(admittance="davenport").admittance_squared(f * B / U))
     A = IABSE_STATIC.buffeting_matrix(1.22, U, B) * chi
     ours = np.array([A[1], -A[0], A[2]])  # drag, lift up, moment
-    assert np.allclose(ours, expected, rtol=0.01, atol=6.0)
+    assert np.allclose(ours, expected, rtol=0.0, atol=0.5)  # half a unit of the last digit
 
 
 def test_static_validation():

@@ -11,7 +11,8 @@ radian of nose-up angle of attack.
 
 Quasi-steady buffeting loads per unit length (Davenport 1962; Scanlan 1978;
 Strommen, *Theory of Bridge Aerodynamics*, 2nd ed. 2010, ch. 5; Oiseth,
-Ronnquist & Sigbjornsson 2010, Eq. 7, the form of wawi's ``loadmatrix_fe``),
+Ronnquist & Sigbjornsson 2010, J. Wind Eng. Ind. Aerodyn. 98, Eq. 7, as cited
+by wawi's ``loadmatrix_fe``),
 q = rho U^2 / 2::
 
     D_b    = 1/2 rho U B   [ 2 (D/B) C_D u + ((D/B) C_D' - C_L) w ]
