@@ -302,3 +302,20 @@ def test_simulated_full_coherence_is_one_series():
     assert np.isclose(u[:, 0].var(), (w.psd("u", 20.0, f) * df).sum(), rtol=1e-10)
     t2, u2, _ = simulate_turbulence(w, 20.0, [0.0, 50.0, 500.0], 512.0, 0.5, seed=3)
     assert np.array_equal(u, u2)
+
+
+@settings(max_examples=10)
+@given(n=st.integers(1, 30), k=st.integers(1, 4), seed=st.integers(0, 2**32 - 1),
+       f=st.floats(0.0, 2.0), full=st.booleans())
+def test_coherence_product_is_R_times_X(n, k, seed, f, full):
+    """Unsorted stations with a repeated position, complex X, against R formed here."""
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(-100.0, 400.0, n)
+    if n > 2:
+        x[1] = x[0]
+    X = rng.normal(size=(n, k)) + 1j * rng.normal(size=(n, k))
+    w = field(coherence=("full", "full") if full else (10.0, 6.5))
+    C = 0.0 if full else 6.5
+    R = np.exp(-C * f * np.abs(x[:, None] - x[None, :]) / 25.0)
+    assert np.allclose(w.coherence_product("w", 25.0, f, x, X), R @ X, rtol=1e-12, atol=1e-12)
+    assert np.allclose(w.coherence_product("w", 25.0, f, x, X[:, 0]), R @ X[:, 0])

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .admittance import get_admittance
-from .spectra import SPECTRA, coherence_factor, spectrum
+from .spectra import SPECTRA, coherence_factor, coherence_product, spectrum
 
 __all__ = ["WindField", "COMPONENTS"]
 
@@ -168,6 +168,28 @@ class WindField:
         if isinstance(rtol, bool) or not isinstance(rtol, (int, float)) or not 0 < rtol < 1:
             raise ValueError(f"rtol must be a number in (0, 1), got {rtol!r}")
         return coherence_factor(self.coherence[c], float(f), U, x, rtol)
+
+    def coherence_product(self, component, wind_speed, f, positions, X) -> np.ndarray:
+        """``R @ X`` exactly, in O(n k), without forming R (n x n).
+
+        For fine meshes, where :meth:`coherence_factor` (one n x n matrix and
+        an eigen-solve per frequency) is too costly; see
+        :func:`~.spectra.coherence_product`.
+
+        Parameters
+        ----------
+        component : {'u', 'w'}
+        wind_speed : float, m/s
+        f : float, Hz (>= 0)
+        positions : array_like, shape (n_stations,), m
+        X : array_like, shape (n_stations,) or (n_stations, k)
+        """
+        c = self._component(component)
+        U = self._speed(wind_speed)
+        f = np.asarray(f, dtype=float)
+        if f.ndim != 0 or not math.isfinite(float(f)) or float(f) < 0:
+            raise ValueError(f"f must be one finite frequency >= 0 (Hz), got {f!r}")
+        return coherence_product(self.coherence[c], float(f), U, positions, X)
 
     def admittance_squared(self, reduced_frequency) -> np.ndarray:
         """|chi(K)|^2 at K = f B / U (f in Hz), same shape as K."""

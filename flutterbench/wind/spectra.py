@@ -34,7 +34,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-__all__ = ["SPECTRA", "KAIMAL_A", "spectrum", "coherence_factor", "davenport_coherence"]
+__all__ = ["SPECTRA", "KAIMAL_A", "spectrum", "coherence_factor", "coherence_product",
+           "davenport_coherence"]
 
 #: Spectrum names of a ``[wind]`` table.
 SPECTRA = ("von-karman", "kaimal")
@@ -119,3 +120,47 @@ def coherence_factor(decay, f, wind_speed, positions, rtol=1e-8) -> np.ndarray:
     del R
     V *= np.sqrt(w)
     return V[:, ::-1]  # largest eigenvalue first
+
+
+def coherence_product(decay, f, wind_speed, positions, X) -> np.ndarray:
+    """``R @ X`` for Davenport's R, exactly, in O(n k) without forming R.
+
+    The exponential kernel along a line is semi-separable: with the
+    stations sorted, ``rho_i = exp(-a (x_i - x_(i-1)))`` and a = C f / U,
+
+        F_i = X_i + rho_i F_(i-1),     B_i = rho_(i+1) (X_(i+1) + B_(i+1)),
+
+    ``(R X)_i = F_i + B_i`` (the forward sum over stations at or before x_i,
+    the backward sum over those after; the Markov property of the
+    Ornstein-Uhlenbeck process).  For the cross-spectra of fine meshes,
+    where even one n x n matrix per frequency is too many.
+
+    Parameters
+    ----------
+    decay : float or None
+        C; None or 0: full coherence (R = ones).
+    f : float, Hz
+    wind_speed : float, m/s
+    positions : array_like, shape (n,), m (any order)
+    X : array_like, shape (n,) or (n, k), real or complex
+    """
+    x = np.asarray(positions, dtype=float).ravel()
+    X = np.asarray(X)
+    if X.shape[:1] != x.shape:
+        raise ValueError(f"X must have shape ({x.size}, ...) (one row per station), "
+                         f"got {X.shape}")
+    if not decay or f == 0:
+        return np.broadcast_to(X.sum(axis=0), X.shape).copy()
+    order = np.argsort(x, kind="stable")
+    xs, Xs = x[order], X[order]
+    rho = np.exp(-(float(decay) * float(f) / float(wind_speed)) * np.diff(xs))
+    F = np.empty_like(Xs, dtype=np.result_type(Xs, float))
+    B = np.zeros_like(F)
+    F[0] = Xs[0]
+    for i in range(1, x.size):
+        F[i] = Xs[i] + rho[i - 1] * F[i - 1]
+    for i in range(x.size - 2, -1, -1):
+        B[i] = rho[i] * (Xs[i + 1] + B[i + 1])
+    out = np.empty_like(F)
+    out[order] = F + B
+    return out
