@@ -31,6 +31,11 @@ LABEL_COMPONENTS = {"LS": 0, "L": 1, "V": 2, "T": 3}
 # a mode with less of its kinetic energy in the deck is labelled by the element
 # group that carries most of the rest (e.g. "tower"), not as a deck mode
 MIN_DECK_FRACTION = 0.5
+#: a mode with less of its kinetic energy in the deck does not move the deck: what
+#: the eigen-solve leaves there is round-off (humen's cable modes: 1e-27), whose split
+#: into vertical, lateral, torsional and longitudinal shares changes from one solve to
+#: the next, so the shares are 0
+DECK_MOTION_FLOOR = 1e-12
 #: largest model solved densely when ARPACK fails
 DENSE_FALLBACK = 3000
 # mirror sign of each component under the reflection x -> 2 x0 - x
@@ -51,7 +56,8 @@ class Modes:
         E.g. ``"S-V"``.
     energy_share : ndarray, shape (n, 4)
         Share of the deck's kinetic energy in (vertical, lateral, torsional,
-        longitudinal) motion.
+        longitudinal) motion (0 for a mode that does not move the deck:
+        less than :data:`DECK_MOTION_FLOOR` of its kinetic energy there).
     deck_fraction : ndarray, shape (n,)
         Share of the whole kinetic energy that is in the deck.
     symmetry : ndarray, shape (n,)
@@ -426,6 +432,7 @@ def natural_modes(structure, n_modes: int = 10, mass_kind: str = "lumped",
     full = np.asarray(system.expand(V))
     omega = np.sqrt(np.clip(lam, 0.0, None))
     share, frac = deck_energy(system, V)
+    share[frac < DECK_MOTION_FLOOR] = 0.0
     sym = mirror_symmetry(system, full)
     other = None
     if np.any(frac < min_deck_fraction):

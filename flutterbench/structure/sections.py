@@ -130,7 +130,10 @@ class DeckSections:
         if not np.any(ok):
             return np.full(k, np.nan)
         r = self.motion(shapes)
-        w = self.mass.mean(axis=0)[None, :, None]
+        # typical mass per component over the sections that move in it (a held
+        # component has no mass), as a frame weighs its free deck DOFs
+        moving = self.mass > 0
+        w = (self.mass.sum(axis=0) / np.maximum(moving.sum(axis=0), 1))[None, :, None]
         a, b = r[ok], r[best[ok]] * _MIRROR_SIGN[None, :, None]
         num = (w * a * b).sum(axis=(0, 1))
         den = (w * a ** 2).sum(axis=(0, 1))

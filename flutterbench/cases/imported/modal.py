@@ -3,11 +3,16 @@
 Three CSV tables (comma- or white-space-separated, ``#`` comments):
 
 - modes: ``mode, frequency_hz, generalized_mass`` (Hz; kg for shapes in m);
-- stations: header ``station, position, mass, mass_moment[, tributary]``:
-  position along the deck (m), deck mass (kg/m) and mass moment
-  (kg m^2/m) per length there (for the mode labels and the Selberg and Van
-  der Put estimates), tributary length (m, default: half the distance to
-  each neighbour);
+- stations: header ``station, position, mass, mass_moment[, tributary]
+  [, mass_ux, mass_uy, mass_ry, mass_rz]``: position along the deck (m),
+  deck mass (kg/m, the vertical ``uz`` one) and mass moment (kg m^2/m,
+  about the deck axis, ``rx``) per length there (for the mode labels and
+  the Selberg and Van der Put estimates), tributary length (m, default:
+  half the distance to each neighbour), and optionally the rigid-section
+  mass per length of the other components (kg/m for ``ux``, ``uy``,
+  default ``mass``; kg m^2/m for ``ry``, ``rz``, default 0): where they
+  differ (a support holds one direction and not another, masses on arms)
+  the mode labels and energy shares need them to equal the source model's;
 - shapes: header ``mode, station, ux, uy, uz, rx[, ry, rz]`` (any order;
   ``uz`` and ``rx`` required, others default to zero): the rigid motion of
   the deck section at each station in each mode, in the bridge axes (x
@@ -66,27 +71,38 @@ def read_modes(path):
     return f, np.array(m)[o]
 
 
+#: optional per-length mass columns of a stations table -> component (0-5)
+MASS_COLUMNS = {"mass_ux": 0, "mass_uy": 1, "mass_ry": 4, "mass_rz": 5}
+
+
 def read_modal_stations(path):
-    """Station ids, positions (m), section mass (n, 6) and tributary lengths (or None)."""
+    """Station ids, positions (m), mass per length (n, 6; kg/m and kg m^2/m,
+    components ux..rz) and tributary lengths (or None)."""
     rows, head = _rows(path)
-    col = _header(path, head, ("station", "position", "mass", "mass_moment"), ("tributary",))
-    ids, pos, mass, mom, trib = [], [], [], [], []
+    col = _header(path, head, ("station", "position", "mass", "mass_moment"),
+                  ("tributary",) + tuple(MASS_COLUMNS))
+    ids, pos, mass, trib = [], [], [], []
     for line, tok in rows:
         if len(tok) != len(col):
             raise ModelFileError(f"{path}:{line}: expected {len(col)} fields, got {len(tok)}")
         ids.append(tok[col["station"]])
         pos.append(_float(path, line, tok[col["position"]], "the position"))
-        mass.append(_float(path, line, tok[col["mass"]], "the mass"))
-        mom.append(_float(path, line, tok[col["mass_moment"]], "the mass moment"))
-        if mass[-1] < 0 or mom[-1] < 0:
-            raise ModelFileError(f"{path}:{line}: mass and mass moment must be non-negative")
+        m = _float(path, line, tok[col["mass"]], "the mass")
+        row = [m, m, m, _float(path, line, tok[col["mass_moment"]], "the mass moment"), 0.0, 0.0]
+        for name, c in MASS_COLUMNS.items():
+            if name in col:
+                row[c] = _float(path, line, tok[col[name]], f"the {name}")
+        if min(row) < 0:
+            raise ModelFileError(f"{path}:{line}: masses and mass moments must be "
+                                 f"non-negative")
+        mass.append(row)
         if "tributary" in col:
             trib.append(_float(path, line, tok[col["tributary"]], "the tributary length"))
     if len(set(ids)) != len(ids):
         raise ModelFileError(f"{path}: a station is listed twice")
     if len(ids) < 2:
         raise ModelFileError(f"{path}: need at least two stations")
-    return ids, np.array(pos), np.array(mass), np.array(mom), (np.array(trib) if trib else None)
+    return ids, np.array(pos), np.array(mass), (np.array(trib) if trib else None)
 
 
 def read_modal(modes_path, shapes_path, stations_path):
@@ -102,7 +118,7 @@ def read_modal(modes_path, shapes_path, stations_path):
     tributary : ndarray, shape (n,), or None
     """
     freq, gm = read_modes(modes_path)
-    ids, pos, m_len, I_len, trib = read_modal_stations(stations_path)
+    ids, pos, per_length, trib = read_modal_stations(stations_path)
     station = {s: k for k, s in enumerate(ids)}
     rows, head = _rows(shapes_path)
     col = _header(shapes_path, head, ("mode", "station", "uz", "rx"),
@@ -136,7 +152,4 @@ def read_modal(modes_path, shapes_path, stations_path):
         t = _tributary(pos, trib, [f"station {s}" for s in ids])
     except ValueError as exc:
         raise ModelFileError(f"{stations_path}: {exc}") from None
-    mass = np.zeros((n, 6))
-    mass[:, :3] = (m_len * t)[:, None]
-    mass[:, 3] = I_len * t
-    return 2 * np.pi * freq, gm, shapes, pos, mass, t
+    return 2 * np.pi * freq, gm, shapes, pos, per_length * t[:, None], t
