@@ -5,7 +5,7 @@ loader like any other case file.)
 """
 from __future__ import annotations
 
-from .cli import _positive_int, command
+from .cli import UsageError, _positive_int, command
 
 
 @command("export", "write a case's matrices or natural modes, DOF map, stations and a "
@@ -16,12 +16,17 @@ def _export(p):
                    help="matrices (Matrix Market) or natural modes at the stations (CSV)")
     p.add_argument("-o", "--output", required=True, metavar="DIR",
                    help="folder to write (created if needed)")
-    p.add_argument("-n", "--n-modes", type=_positive_int, default=10,
-                   help="natural modes written by --format modal (default 10)")
+    p.add_argument("-n", "--n-modes", type=_positive_int, default=None,
+                   help="natural modes written by --format modal (default: every mode the "
+                        "flutter band and the certificate need, and the first above the "
+                        "certificate's limit)")
 
     def run(args):
         from .cases import get_case
         from .cases.imported.export import export_case
+        if args.n_modes is not None and args.format != "modal":
+            raise UsageError(f"-n/--n-modes {args.n_modes}: only with --format modal (format "
+                             f"{args.format!r} writes the matrices)")
         path = export_case(get_case(args.case), args.output, args.format, args.n_modes)
         print(f"wrote {args.format} export of {args.case!r} to {path.parent}/; import it "
               f"with: flutterbench modes {path}")

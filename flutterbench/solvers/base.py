@@ -65,6 +65,7 @@ import numpy as np
 from ..errors import InputTypeError
 from ..results import make_result
 from . import certificate as _certificate
+from . import coverage as _coverage
 from .estimates import default_wind_speeds, estimates
 from .progress import progress_bar
 from .registry import (ENTRY_POINT_GROUP, BUILTIN, available_solvers, get_solver,  # noqa: F401
@@ -355,7 +356,13 @@ class Solver:
 
     def _certify(self, ctx, job: Job, out: Outcome, crit: Critical):
         """Run the certificate; adopt a confirmed lower flutter (default modes
-        only), else report it."""
+        only), else report it; "not certified" where its basis lacked modes
+        it needs (:mod:`.coverage`)."""
+        cert, crit = self._certify_answer(ctx, job, out, crit)
+        _coverage.apply(cert, job.problem, len(job.modes), self.name)
+        return cert, crit
+
+    def _certify_answer(self, ctx, job: Job, out: Outcome, crit: Critical):
         problem = job.problem
         # the modes the solver used (a critical-only outcome holds one column)
         cert = _certificate.certify(problem, job.wind_speeds, crit, len(job.modes))
@@ -387,7 +394,7 @@ class Solver:
                else f"{self.name} did not confirm it")
         warnings.warn(f"{self.name}: a branch of the certificate basis flutters below this "
                       f"result ({cand.describe()}); not adopted: {why}", RuntimeWarning,
-                      stacklevel=3)
+                      stacklevel=4)
         cert.reject(why)
         return cert, crit
 

@@ -133,6 +133,15 @@ def modal_candidates(problem, wind_speeds, natural, starts=None, n_k=N_K):
 
 def certificate_modes(problem, n_used):
     """The certificate's natural modes and their description."""
+    f_cut, at_least, rule = certificate_need(problem, n_used)
+    modes = problem.extended_modes(f_cut, at_least)
+    return modes, f"{modes.n_modes} {rule}"
+
+
+def certificate_need(problem, n_used):
+    """What the certificate's basis must hold: ``(f_cut, at_least, rule)``,
+    every natural mode up to ``f_cut`` (Hz; 0 without a torsional deck mode)
+    and at least ``at_least`` modes, and that rule in words."""
     ft = problem.torsion_frequency
     if not np.isfinite(ft) and problem.band is None:
         # modes given by count, none torsional: the band's search finds T1 beyond
@@ -149,8 +158,7 @@ def certificate_modes(problem, n_used):
     else:
         f_cut = 0.0
         rule = f"the lowest {at_least} natural modes (no torsional deck mode found)"
-    modes = problem.extended_modes(f_cut, at_least)
-    return modes, f"{modes.n_modes} {rule}"
+    return f_cut, at_least, rule
 
 
 def certify(problem, wind_speeds, critical, n_used) -> Certificate:

@@ -7,12 +7,29 @@ row), the node coordinates (``nodes.csv``), the aerodynamic stations
 (``stations.csv``: station, node, tributary) and ``case.toml`` that imports
 them.  ``format='modal'`` writes the lowest natural modes instead
 (``modes.csv``, ``shapes.csv`` at the stations, ``stations.csv`` with
-position, mass and mass moment per length).  A derivative table of the case
-is copied beside them.
+position and the rigid-section mass of every component per length).  A
+derivative table of the case is copied beside them.
+
+Which modes ``'modal'`` writes by default (:func:`modes_to_write`): every
+mode the re-imported model needs for the same flutter answer and the same
+certificate as the original, i.e. the case's flutter band
+(:func:`flutterbench.band.flutter_band`, what every solver's default modes
+choose from) and the certificate's basis for a solver using all of it
+(natural modes up to :data:`~flutterbench.band.CERTIFICATE_FACTOR` x f_T1,
+at least 1.5 x the band; :func:`~flutterbench.solvers.certificate.certificate_need`),
+plus the first mode above that limit: a modal model cannot compute more
+modes, and only a mode beyond the limit shows that none below it is missing
+(:mod:`flutterbench.solvers.coverage`).  The band's modes are written as
+the problem holds them (the same vectors), the others from one eigen-solve.
+An explicit ``n_modes`` writes the lowest ``n_modes``; a model whose modes
+do not reach what the certificate needs is then solved "not certified".
+The written ``case.toml`` records the modes and the rule that chose them
+(comments, and a note in its description).
 """
 from __future__ import annotations
 
 import shutil
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -85,7 +102,8 @@ def _deck_lines(system, sections):
     return lines
 
 
-def export_case(case, directory, fmt: str = "matrix-market", n_modes: int = 10) -> Path:
+def export_case(case, directory, fmt: str = "matrix-market", n_modes: int | None = None
+                ) -> Path:
     """Write a case's model in an importable form; returns ``directory/case.toml``.
 
     Parameters
@@ -94,12 +112,22 @@ def export_case(case, directory, fmt: str = "matrix-market", n_modes: int = 10) 
     directory : str or Path
         Created if needed; existing files of the same names are replaced.
     fmt : {'matrix-market', 'modal'}
-    n_modes : int
-        Modes written by ``'modal'``.
+    n_modes : int, optional
+        Modes written by ``'modal'`` (the lowest ones).  Default: every mode
+        the flutter band and the certificate need, and the first above the
+        certificate's limit (see the module docstring).  Refused with
+        ``'matrix-market'``, which writes the matrices.
     """
     if fmt not in EXPORT_FORMATS:
         raise ValueError(f"export format must be one of {', '.join(EXPORT_FORMATS)}, "
                          f"got {fmt!r}")
+    if n_modes is not None:
+        if fmt != "modal":
+            raise ValueError(f"n_modes is for format 'modal' (natural modes); format {fmt!r} "
+                             f"writes the matrices, got n_modes={n_modes!r}")
+        if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) \
+                or n_modes < 1:
+            raise ValueError(f"n_modes must be a positive integer, got {n_modes!r}")
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     system = _system(case)
@@ -145,24 +173,105 @@ def _matrices(case, system, out):
     return lines
 
 
+@dataclass(frozen=True)
+class ModesToWrite:
+    """The natural modes a modal export writes, and why.
+
+    Attributes
+    ----------
+    frequencies : ndarray, shape (m,), Hz
+    shapes : ndarray, shape (nq, m)
+        Mass-normalised shapes on the model's independent DOFs.
+    rule : str
+        The rule that chose them, in words.
+    notes : tuple of str
+        The band, f_T1 and the certificate's limit they were chosen from.
+    """
+
+    frequencies: np.ndarray
+    shapes: np.ndarray
+    rule: str
+    notes: tuple = ()
+    system: object = None       # the model the shapes belong to
+
+    @property
+    def n_modes(self) -> int:
+        return len(self.frequencies)
+
+
+def _lowest(problem, n):
+    """The lowest ``n`` natural modes: the problem's own first, then one eigen-solve."""
+    band = problem.modes
+    if n <= band.n_modes:
+        return band.frequencies[:n], band.shapes[:, :n]
+    more = natural_modes(problem.system, int(n))
+    return (np.concatenate([band.frequencies, more.frequencies[band.n_modes:]]),
+            np.hstack([band.shapes, more.shapes[:, band.n_modes:]]))
+
+
+def modes_to_write(case, n_modes=None) -> ModesToWrite:
+    """The natural modes ``export_case(case, ..., 'modal', n_modes)`` writes.
+
+    Parameters
+    ----------
+    case : Case
+    n_modes : int, optional
+        The lowest ``n_modes`` (default: see the module docstring).
+    """
+    from ...band import available_modes
+    from ...solvers.certificate import certificate_need
+    from ..build import build_problem
+    problem = build_problem(case, damping_ratio=None)
+    band = problem.band
+    notes = [f"band: {band.rule} ({band.n_modes} modes)"]
+    if band.torsion_mode:
+        notes.append(f"first torsional deck mode f_T1: mode {band.torsion_mode}, "
+                     f"{band.torsion_frequency:.6g} Hz")
+    f_cut, at_least, rule = certificate_need(problem, problem.modes.n_modes)
+    notes.append(f"certificate of a solver using the whole band: {rule}")
+    if n_modes is not None:
+        f, V = _lowest(problem, int(n_modes))
+        return ModesToWrite(f, V, f"the lowest {len(f)} natural modes, given (n_modes)",
+                            tuple(notes), problem.system)
+    avail = available_modes(problem.system) if problem.physical else problem.system.n_dofs
+    need = problem.extended_modes(f_cut, at_least).n_modes
+    n = min(need + 1, avail)
+    f, V = _lowest(problem, n)
+    what = (f"every natural mode of the band and of the certificate's basis ({need}), and the "
+            f"first above its limit {f_cut:.6g} Hz" if n > need else
+            f"every natural mode of the band and of the certificate's basis ({need}): the "
+            f"model has no more")
+    return ModesToWrite(f, V, what, tuple(notes), problem.system)
+
+
 def _modal(case, system, out, n_modes):
-    modes = natural_modes(system, int(n_modes))
+    chosen = modes_to_write(case, n_modes)
+    V, system = chosen.shapes, chosen.system
     sections = stations_of(system).sections
-    V = modes.shapes
     gm = np.einsum("ik,ik->k", V, system.M @ V)
     r = sections.motion(V)                                   # (n, 6, m)
     (out / "modes.csv").write_text("mode,frequency_hz,generalized_mass\n" + "".join(
-        f"{k + 1},{_g(f)},{_g(g)}\n" for k, (f, g) in enumerate(zip(modes.frequencies, gm))),
+        f"{k + 1},{_g(f)},{_g(g)}\n" for k, (f, g) in enumerate(zip(chosen.frequencies, gm))),
         encoding="utf-8")
     (out / "shapes.csv").write_text("mode,station," + ",".join(COMPONENTS) + "\n" + "".join(
         f"{j + 1},{s + 1}," + ",".join(_g(v) for v in r[s, :, j]) + "\n"
         for j in range(r.shape[2]) for s in range(r.shape[0])), encoding="utf-8")
     t = sections.tributary
-    per = lambda a: np.divide(a, t, out=np.zeros_like(a), where=t > 0)  # noqa: E731
-    m, Im = per(sections.mass[:, 2]), per(sections.mass[:, 3])
-    (out / "stations.csv").write_text("station,position,mass,mass_moment,tributary\n" + "".join(
-        f"{s + 1},{_g(x)},{_g(a)},{_g(b)},{_g(c)}\n" for s, (x, a, b, c) in
-        enumerate(zip(sections.positions, m, Im, t))), encoding="utf-8")
-    return _head(case, f"(exported by flutterbench: {modes.n_modes} natural modes)") + [
+    # every component's rigid-section mass per length (a support holds uz but not ux at
+    # a tower, arms add rz inertia): the labels and energy shares need all of them
+    per = np.divide(sections.mass, t[:, None], out=np.zeros_like(sections.mass),
+                    where=t[:, None] > 0)
+    cols = {"mass": 2, "mass_moment": 3, "mass_ux": 0, "mass_uy": 1, "mass_ry": 4,
+            "mass_rz": 5}
+    (out / "stations.csv").write_text(
+        "station,position,tributary," + ",".join(cols) + "\n" + "".join(
+            f"{s + 1},{_g(x)},{_g(c)}," + ",".join(_g(per[s, k]) for k in cols.values()) + "\n"
+            for s, (x, c) in enumerate(zip(sections.positions, t))), encoding="utf-8")
+    f = chosen.frequencies
+    record = [f"# exported by flutterbench from {case.name!r}: natural modes 1..{len(f)} "
+              f"({f[0]:.6g} to {f[-1]:.6g} Hz)", f"# modes written: {chosen.rule}"] + [
+        f"# {n}" for n in chosen.notes]
+    return record + _head(case, f"(exported by flutterbench: natural modes 1..{len(f)}, "
+                                f"{chosen.rule})") + [
         "[model]", 'format = "modal"', 'modes = "modes.csv"', 'shapes = "shapes.csv"',
         'stations = "stations.csv"'] + _deck_lines(system, sections)
