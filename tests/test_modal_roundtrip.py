@@ -2,7 +2,7 @@
 
 ``flutterbench export CASE --format modal`` writes by default every natural
 mode the flutter band and the certificate need, and the first mode above the
-certificate's limit; re-imported, the model gives the case's own critical
+certificate's limit where they stop below it; re-imported, the model gives the case's own critical
 speed (multimode, default modes, on both) and the same certificate.  A model
 whose modes stop short of what the certificate needs is "not certified"
 with a warning, never "passed" (:mod:`flutterbench.solvers.coverage`).  The
@@ -57,8 +57,8 @@ def test_labels_and_energy_shares_round_trip(round_trip):
 
 
 def test_written_modes_and_their_rule(round_trip):
-    """The band, the certificate's basis and the first mode above its limit are
-    written, and case.toml says which and why."""
+    """The band, the certificate's basis and (if that stops below its limit) the
+    first mode above the limit are written, and case.toml says which and why."""
     name, original, imported, path = round_trip
     band = original.band
     assert imported.band.n_modes == band.n_modes
@@ -66,8 +66,8 @@ def test_written_modes_and_their_rule(round_trip):
     basis = certificate_modes(original, band.n_modes)[0]
     f_cut = CERTIFICATE_FACTOR * band.torsion_frequency
     written = imported.system.n_dofs
-    assert written == basis.n_modes + 1
-    assert imported.system.omega[-1] / (2 * np.pi) > max(f_cut, basis.frequencies[-1])
+    assert written == basis.n_modes + (basis.frequencies[-1] < f_cut)
+    assert imported.system.omega[-1] / (2 * np.pi) >= max(f_cut, basis.frequencies[-1]) * (1 - 1e-12)
     text = path.read_text()
     assert f"natural modes 1..{written}" in text
     assert band.rule in text and f"f_T1: mode {band.torsion_mode}" in text

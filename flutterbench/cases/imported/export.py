@@ -17,8 +17,9 @@ certificate as the original, i.e. the case's flutter band
 choose from) and the certificate's basis for a solver using all of it
 (natural modes up to :data:`~flutterbench.band.CERTIFICATE_FACTOR` x f_T1,
 at least 1.5 x the band; :func:`~flutterbench.solvers.certificate.certificate_need`),
-plus the first mode above that limit: a modal model cannot compute more
-modes, and only a mode beyond the limit shows that none below it is missing
+and, unless that basis reaches past its frequency limit already, the first
+mode above the limit: a modal model cannot compute more modes, and only a
+mode at or beyond the limit shows that none below it is missing
 (:mod:`flutterbench.solvers.coverage`).  The band's modes are written as
 the problem holds them (the same vectors), the others from one eigen-solve.
 An explicit ``n_modes`` writes the lowest ``n_modes``; a model whose modes
@@ -234,13 +235,18 @@ def modes_to_write(case, n_modes=None) -> ModesToWrite:
         return ModesToWrite(f, V, f"the lowest {len(f)} natural modes, given (n_modes)",
                             tuple(notes), problem.system)
     avail = available_modes(problem.system) if problem.physical else problem.system.n_dofs
-    need = problem.extended_modes(f_cut, at_least).n_modes
-    n = min(need + 1, avail)
+    basis = problem.extended_modes(f_cut, at_least)
+    need = basis.n_modes
+    past = basis.frequencies[-1] >= f_cut          # its count took it past the limit
+    n = need if past else min(need + 1, avail)
     f, V = _lowest(problem, n)
-    what = (f"every natural mode of the band and of the certificate's basis ({need}), and the "
-            f"first above its limit {f_cut:.6g} Hz" if n > need else
-            f"every natural mode of the band and of the certificate's basis ({need}): the "
-            f"model has no more")
+    what = f"every natural mode of the band and of the certificate's basis ({need})"
+    if past:
+        what += f", which reaches past its limit {f_cut:.6g} Hz"
+    elif n > need:
+        what += f", and the first above its limit {f_cut:.6g} Hz"
+    else:
+        what += ": the model has no more"
     return ModesToWrite(f, V, what, tuple(notes), problem.system)
 
 
