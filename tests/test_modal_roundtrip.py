@@ -67,7 +67,8 @@ def test_written_modes_and_their_rule(round_trip):
     f_cut = CERTIFICATE_FACTOR * band.torsion_frequency
     written = imported.system.n_dofs
     assert written == basis.n_modes + (basis.frequencies[-1] < f_cut)
-    assert imported.system.omega[-1] / (2 * np.pi) >= max(f_cut, basis.frequencies[-1]) * (1 - 1e-12)
+    top = imported.system.omega[-1] / (2 * np.pi)
+    assert top >= max(f_cut, basis.frequencies[-1]) * (1 - 1e-12)
     text = path.read_text()
     assert f"natural modes 1..{written}" in text
     assert band.rule in text and f"f_T1: mode {band.torsion_mode}" in text
@@ -115,6 +116,8 @@ def test_truncated_export_is_not_certified(tmp_path, n, need):
     assert out.startswith(f"not certified: the model holds {n} modes up to ")
     assert need in out and "passed" not in out
     assert any(need in m for m in msgs)
+    assert ds.attrs["certificate_basis"].startswith(f"{n} natural modes, every mode the model "
+                                                    f"holds (the check needs: ")
 
 
 def test_export_without_the_torsional_mode_is_not_certified(tmp_path):

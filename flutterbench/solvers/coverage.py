@@ -48,11 +48,17 @@ class Shortfall:
         Frequency of the highest of them.
     need : str
         What the check needs, in words (e.g. ``"modes up to 1.445 Hz"``).
+    rule : str
+        The certificate's rule for its basis.
+    held : str
+        Which modes the basis held instead.
     """
 
     n_modes: int
     top: float
     need: str
+    rule: str = ""
+    held: str = "every mode the model holds"
 
     def outcome(self) -> str:
         return (f"{NOT_CERTIFIED}: the model holds {self.n_modes} modes up to "
@@ -72,16 +78,18 @@ def shortfall(problem, n_used) -> Shortfall | None:
             return None                 # the computed modes went past the limit
         return Shortfall(modes.n_modes, float(modes.frequencies[-1]),
                          f"modes up to {f_cut:.6g} Hz ({rule}); the modes computed stop at "
-                         f"the limit of {MAX_MODES}")
+                         f"the limit of {MAX_MODES}", rule,
+                         f"the modes computed, up to the limit of {MAX_MODES}")
     n = int(system.n_dofs)
     top = float(np.max(system.omega)) / (2 * np.pi)
     if not f_cut > 0:
-        return Shortfall(n, top, f"modes up to {CERTIFICATE_FACTOR:g} x the frequency of the first torsional "
-                                 f"deck mode, and none of the model's modes is one")
+        return Shortfall(n, top, f"modes up to {CERTIFICATE_FACTOR:g} x the frequency of the "
+                                 f"first torsional deck mode, and none of the model's modes is "
+                                 f"one", rule)
     if top < f_cut * (1 - 1e-12):
-        return Shortfall(n, top, f"modes up to {f_cut:.6g} Hz ({rule})")
+        return Shortfall(n, top, f"modes up to {f_cut:.6g} Hz ({rule})", rule)
     if n < at_least:
-        return Shortfall(n, top, f"at least {at_least} modes ({rule})")
+        return Shortfall(n, top, f"at least {at_least} modes ({rule})", rule)
     return None
 
 
@@ -92,6 +100,7 @@ def apply(cert, problem, n_used, solver: str):
     gap = shortfall(problem, n_used)
     if gap is None:
         return None
+    cert.basis = f"{cert.n_modes} natural modes, {gap.held} (the check needs: {gap.rule})"
     if cert.status == "passed":
         cert.status = NOT_CERTIFIED
         found = cert.outcome.split(": ", 1)[-1]           # what it saw, without "passed"
