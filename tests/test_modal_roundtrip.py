@@ -153,3 +153,18 @@ def test_export_options_are_checked(tmp_path):
     with pytest.raises(ValueError, match="n_modes must be a positive integer"):
         export_case(get_case("case1"), tmp_path, "modal", 0)
     assert main(["export", "case1", "-n", "5", "-o", str(tmp_path)]) == 2
+
+
+def test_a_mode_that_does_not_move_the_deck_has_no_shares():
+    """Humen's mode 8 (a main-cable mode) has 5e-27 of its kinetic energy in the
+    deck: round-off, whose split into shares changed with the number of modes
+    computed (0.15/0.68/0.17 with 10, 0.26/0.66/0.08 with 31); it has none, and
+    two-mode does not take it for a vertical deck mode."""
+    from flutterbench.structure import natural_modes
+    problem = build_problem("humen")
+    for modes in (problem.modes, natural_modes(problem.system, 10)):
+        assert modes.deck_fraction[7] < 1e-12 and modes.labels[7] == "cable"
+        np.testing.assert_array_equal(modes.energy_share[7], 0.0)
+    assert problem.modes.deck_fraction[11] > 0.5 and problem.modes.energy_share[11, 2] > 0.99
+    with pytest.raises(ValueError, match="mode 8 \\(cable\\) is not a vertical deck mode"):
+        get_solver("two-mode").run(problem, modes=(8, 12), certify=False)

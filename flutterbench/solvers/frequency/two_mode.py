@@ -172,7 +172,9 @@ APPROXIMATIONS = ("exact", "jones")
 def check_pair(modes, v, t):
     """ValueError unless natural mode v is vertical and t torsional (by the
     dominant share of the deck's kinetic energy)."""
-    kinds = np.array(["V", "L", "T", "LS"])[np.argmax(np.asarray(modes.energy_share), axis=1)]
+    share = np.asarray(modes.energy_share)
+    kinds = np.where(share.max(axis=1) > 0,      # (no shares: the mode does not move the deck)
+                     np.array(["V", "L", "T", "LS"])[np.argmax(share, axis=1)], "none")
     bad = []
     if kinds[v] != "V":
         bad.append(f"mode {v + 1} ({modes.labels[v]}) is not a vertical deck mode")
