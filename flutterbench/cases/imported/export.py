@@ -131,10 +131,10 @@ def export_case(case, directory, fmt: str = "matrix-market", n_modes: int | None
             raise ValueError(f"n_modes must be a positive integer, got {n_modes!r}")
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
-    system = _system(case)
     if fmt == "modal":
-        lines = _modal(case, system, out, n_modes)
+        lines = _modal(case, out, n_modes)
     else:
+        system = _system(case)
         if isinstance(system, ModalSystem):
             raise ValueError(f"the case {case.name!r} is a modal model: it has no matrices to "
                              f"export (use format 'modal')")
@@ -250,7 +250,7 @@ def modes_to_write(case, n_modes=None) -> ModesToWrite:
     return ModesToWrite(f, V, what, tuple(notes), problem.system)
 
 
-def _modal(case, system, out, n_modes):
+def _modal(case, out, n_modes):
     chosen = modes_to_write(case, n_modes)
     V, system = chosen.shapes, chosen.system
     sections = stations_of(system).sections
