@@ -7,6 +7,7 @@ scratch gives, to round-off: same frequencies, shapes (up to the sign of a
 mode), damping and flutter results.
 """
 import importlib
+import warnings
 from dataclasses import replace
 
 import numpy as np
@@ -116,3 +117,27 @@ def test_with_derivatives_scaled_changes_flutter():
     assert lo[0] != critical(p)[0]
     assert "A2 x 3" in p.with_derivatives(
         ScaledDerivatives(p.aero.derivatives, {"A2": 3.0})).metadata()["derivatives"]
+
+
+def test_scaled_derivatives_forward_the_tables_policy_and_description(tmp_path):
+    """Issue 21: ScaledDerivatives kept the range but dropped the table's
+    out-of-range policy, its deferral to the critical point and its
+    description (path, layout, policy) in the result."""
+    t = TabulatedDerivatives([2.0, 20.0], {"A2": [-0.1, -1.0], "H1": [-1.0, -9.0]},
+                             out_of_range="clamp", path=tmp_path / "deck.csv", layout="named")
+    st = ScaledDerivatives(t, {"A2": 2.0, "H1": 0.0})
+    assert st.out_of_range == "clamp"
+    d, base = st.describe(), t.describe()
+    for k in ("kind", "path", "layout", "out_of_range", "reduced_velocity_min",
+              "reduced_velocity_max"):
+        assert d[k] == base[k], k
+    assert d["table_derivatives"] == "A2"           # H1 scaled to zero
+    assert "A2 x 2" in d["source"]
+    # the solver template defers the policy: no warning inside the context
+    w = ScaledDerivatives(TabulatedDerivatives([2.0, 20.0], {"A2": [-0.1, -1.0]}), {"A2": 2.0})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with w.deferred_range_policy():
+            w(np.array([10.0]))
+    with pytest.warns(RuntimeWarning, match="outside the tabulated range"):
+        w(np.array([10.0]))

@@ -4,7 +4,9 @@ Studies perturb measured derivatives (a grid of ``derivative_scale.A2``
 values, or Monte Carlo factors): :class:`ScaledDerivatives` returns
 ``factor_j * d_j(K)`` for the named derivatives and the base set's values
 for all others, at every reduced frequency.  The base set keeps its own
-range and out-of-range policy (a table still clamps or warns).
+range, out-of-range policy and description (a table still clamps or warns,
+the solver template still defers that policy to the critical point, and a
+result records the table's path, layout and policy).
 
 >>> s = ScaledDerivatives("theodorsen", {"A2": 1.1, "h1": 0.5})
 >>> s.factors
@@ -14,6 +16,8 @@ range and out-of-range policy (a table still clamps or warns).
 (True, True, True)
 """
 from __future__ import annotations
+
+import contextlib
 
 import numpy as np
 
@@ -69,7 +73,30 @@ class ScaledDerivatives(FlutterDerivatives):
 
     @property
     def reduced_velocity_range(self):
+        """The base set's (min, max) U/(fB), or None."""
         return self.base.reduced_velocity_range
+
+    @property
+    def out_of_range(self):
+        """The base set's out-of-range policy ('' for a closed form)."""
+        return getattr(self.base, "out_of_range", "")
+
+    @property
+    def kind(self):
+        """The base set's kind ('closed-form', 'table', 'merged')."""
+        return self.base.kind
+
+    @contextlib.contextmanager
+    def deferred_range_policy(self):
+        with self.base.deferred_range_policy():
+            yield self
+
+    def _describe(self):
+        d = self.base.describe()
+        out = {k: d[k] for k in ("path", "layout", "out_of_range", "fallback")}
+        kept = [n for n in d["table_derivatives"].split(",") if n and self.factors.get(n) != 0]
+        out["table_derivatives"] = ",".join(kept)
+        return out
 
     def nonzero(self) -> tuple:
         """Names nonzero in the base set (when it tells) and not scaled to zero."""
