@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import inspect
 
-from .errors import InputTypeError
+from .errors import InputTypeError, did_you_mean
 
 __all__ = ["build_problem", "list_cases", "list_solvers", "load_case", "load_result",
            "save_result", "solve"]
@@ -70,6 +70,12 @@ def solve(problem, solver="full-order", **options):
     s = get_solver(solver)
     names = _problem_options()
     popts = {k: options.pop(k) for k in list(options) if k in names}
+    for k in options:
+        if k not in s.option_names():
+            raise InputTypeError(
+                f"solve: unknown option {k!r}{did_you_mean(k, names + s.option_names())}; "
+                f"valid options: the problem's ({', '.join(names)}) and solver {s.name!r}'s "
+                f"({', '.join(s.option_names())})")
     if not isinstance(problem, FlutterProblem):
         problem = build_problem(problem, **popts)
     elif popts:

@@ -133,8 +133,6 @@ def _solve(p):
             opts["wind_speeds"] = speeds
         if modes is not None:
             opts["modes"] = modes
-        elif not problem.physical and solver.name == "multimode":
-            opts["modes"] = min(10, problem.modes.n_modes)   # a modal model may have fewer
 
         if args.critical_only:
             opts["critical_only"] = True

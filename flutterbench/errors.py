@@ -13,7 +13,21 @@ input).
 """
 from __future__ import annotations
 
-__all__ = ["InputTypeError", "ModelSizeError", "TooManyModesError"]
+import difflib
+
+__all__ = ["InputTypeError", "ModelSizeError", "TooManyModesError", "did_you_mean"]
+
+
+def did_you_mean(name, choices) -> str:
+    """`` (did you mean 'x'?)`` for the closest of ``choices`` to ``name``, or ''.
+
+    >>> did_you_mean("n_mode", ["n_modes", "formulation"])
+    " (did you mean 'n_modes'?)"
+    >>> did_you_mean("zzz", ["n_modes"])
+    ''
+    """
+    close = difflib.get_close_matches(str(name), [str(c) for c in choices], n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 class InputTypeError(TypeError, ValueError):

@@ -88,7 +88,7 @@ class FlutterProblem:
         Where the flutter derivatives come from (a name or a file path).
     band : Band or None
         How ``modes`` was chosen (:func:`flutterbench.band.flutter_band`);
-        None when the number of modes was given.
+        None when the number of modes was set (``n_modes``).
     """
 
     system: AssembledSystem
@@ -182,7 +182,8 @@ class FlutterProblem:
         of each natural mode)."""
         out = {"formulation": self.formulation, "n_natural_modes": self.modes.n_modes,
                "natural_modes_rule": (self.band.rule if self.band is not None
-                                      else "given number of modes"),
+                                      else f"the lowest {self.modes.n_modes} natural "
+                                           f"modes (n_modes={self.modes.n_modes})"),
                "derivatives": getattr(self.aero.derivatives, "name", "derivatives"),
                "derivative_convention": self.aero.derivatives.convention.name,
                "mass_kind": self.system.mass_kind, "n_dofs": self.system.n_dofs}

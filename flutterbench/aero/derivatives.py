@@ -60,6 +60,12 @@ class FlutterDerivatives:
         """(min, max) of U/(fB) where the set is defined, or None (everywhere)."""
         return None
 
+    def absent(self) -> tuple:
+        """Derivatives the set has no data for and takes as zero (a table
+        without their columns); () for a set that defines all 18 (a closed
+        form's zero drag terms are values, not absent data)."""
+        return ()
+
     def __call__(self, K):
         """Canonical (full-width) derivatives at K, shape (18,) + K.shape.
 

@@ -71,6 +71,12 @@ class MergedDerivatives(FlutterDerivatives):
         """The primary set's out-of-range policy ('' for a closed form)."""
         return getattr(self.primary, "out_of_range", "")
 
+    def absent(self) -> tuple:
+        """Derivatives taken as zero for want of data: those taken from
+        ``primary`` that it lacks, the others that ``fallback`` lacks."""
+        p, f = set(self.primary.absent()), set(self.fallback.absent())
+        return tuple(n for n in DERIVATIVE_NAMES if n in (p if n in self.names else f))
+
     @contextlib.contextmanager
     def deferred_range_policy(self):
         with self.primary.deferred_range_policy(), self.fallback.deferred_range_policy():

@@ -4,9 +4,10 @@ Studies perturb measured derivatives (a grid of ``derivative_scale.A2``
 values, or Monte Carlo factors): :class:`ScaledDerivatives` returns
 ``factor_j * d_j(K)`` for the named derivatives and the base set's values
 for all others, at every reduced frequency.  The base set keeps its own
-range, out-of-range policy and description (a table still clamps or warns,
-the solver template still defers that policy to the critical point, and a
-result records the table's path, layout and policy).
+range, out-of-range policy, absent derivatives and description (a table
+still clamps or warns, the solver template still defers that policy to the
+critical point, and :meth:`describe` gives the table's path, layout and
+policy).
 
 >>> s = ScaledDerivatives("theodorsen", {"A2": 1.1, "h1": 0.5})
 >>> s.factors
@@ -80,6 +81,10 @@ class ScaledDerivatives(FlutterDerivatives):
     def out_of_range(self):
         """The base set's out-of-range policy ('' for a closed form)."""
         return getattr(self.base, "out_of_range", "")
+
+    def absent(self) -> tuple:
+        """The base set's absent derivatives (taken as zero)."""
+        return self.base.absent()
 
     @property
     def kind(self):

@@ -11,7 +11,9 @@ no overshoot between measured points).  Two file layouts are read:
     ``U/(f*B)``, ``Ur``, ``Vr`` or ``reduced_velocity``); the other columns
     are named by derivative, ``H1`` ... ``H6``, ``A1`` ... ``A6``, ``P1``
     ... ``P6`` (any case, an optional trailing ``*``); absent derivatives
-    are zero.
+    are zero (:meth:`TabulatedDerivatives.absent`: a solve records them in
+    the result's ``derivatives_absent`` and warns when one of H1-H4, A1-A4
+    is missing).
 
     In a header of the form U/fB the case of the ``b`` matters: ``U/fb``,
     ``U/(fb)``, ``U/(f*b)`` (small b) name the half-width reduced velocity
@@ -206,6 +208,9 @@ class TabulatedDerivatives(FlutterDerivatives):
         self.source = source or (f"table {self.path}" if self.path else "table")
         ur.setflags(write=False)
         self._ur = ur
+        self._columns = (tuple(c for c in DERIVATIVE_NAMES if c in {
+            _canonical_name(str(k)) for k in values}) if isinstance(values, Mapping)
+                         else DERIVATIVE_NAMES)
         self._values = convert(vals, self.convention, "full-width")
         self._values.setflags(write=False)
         self._interp = PchipInterpolator(ur, self._values, axis=1, extrapolate=False)
@@ -288,6 +293,16 @@ class TabulatedDerivatives(FlutterDerivatives):
         return {"path": "" if self.path is None else str(self.path), "layout": self.layout,
                 "out_of_range": self.out_of_range,
                 "table_derivatives": ",".join(self.nonzero())}
+
+    @property
+    def columns(self) -> tuple:
+        """Names of the derivatives the table holds (its columns; all 18 for
+        a table given as an array)."""
+        return self._columns
+
+    def absent(self) -> tuple:
+        """Names of the derivatives the table has no column for (taken as zero)."""
+        return tuple(n for n in DERIVATIVE_NAMES if n not in self._columns)
 
     def nonzero(self) -> tuple:
         """Names of the derivatives that are nonzero at some sample."""

@@ -62,7 +62,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..errors import InputTypeError
+from ..errors import InputTypeError, did_you_mean
 from ..results import make_result
 from . import certificate as _certificate
 from .estimates import default_wind_speeds, estimates
@@ -299,8 +299,9 @@ class Solver:
         own = self.own_options()
         for k in options:
             if k not in COMMON_OPTIONS and k not in own:
-                raise InputTypeError(f"solver {self.name!r} has no option {k!r}; "
-                                f"valid options: {', '.join(self.option_names())}")
+                raise InputTypeError(f"solver {self.name!r} has no option {k!r}"
+                                     f"{did_you_mean(k, self.option_names())}; "
+                                     f"valid options: {', '.join(self.option_names())}")
         common = {k: options.get(k, v) for k, v in COMMON_OPTIONS.items()}
         mine = {k: options.get(k, v) for k, v in own.items()}
         if self.basis == "physical":
@@ -419,10 +420,32 @@ class Solver:
         for k, v in out.variables.items():
             ds[k] = v
         _derivative_range(ds, problem, crit, job.modes)
+        _derivatives_absent(ds, problem.aero.derivatives)
         return ds
 
     def __repr__(self):
         return f"<{type(self).__name__} {self.name!r}>"
+
+
+#: derivatives of the vertical-torsional motion every deck section has: one
+#: absent from a table (taken as zero) can change the flutter speed
+CORE_DERIVATIVES = ("H1", "H2", "H3", "H4", "A1", "A2", "A3", "A4")
+
+
+def _derivatives_absent(ds, d):
+    """Record the derivatives a table lacks (taken as zero) in
+    ``derivatives_absent`` (comma-separated, '' for none) and warn when one
+    of :data:`CORE_DERIVATIVES` is among them (lateral and drag terms are
+    commonly not measured: recorded only)."""
+    absent = tuple(d.absent()) if callable(getattr(d, "absent", None)) else ()
+    ds.attrs["derivatives_absent"] = ",".join(absent)
+    core = [n for n in absent if n in CORE_DERIVATIVES]
+    if core:
+        warnings.warn(f"flutter derivatives {getattr(d, 'name', '')!r}: {', '.join(core)} "
+                      f"absent from the table, taken as zero (recorded in the result's "
+                      f"derivatives_absent); give {'their columns' if len(core) > 1 else 'its column'}"
+                      f", or merge the table with a closed form "
+                      f"(flutterbench.aero.MergedDerivatives)", RuntimeWarning, stacklevel=4)
 
 
 def _derivative_range(ds, problem, crit, modes=()):

@@ -101,7 +101,8 @@ def tracked_modes(problem):
 
 def _band(problem):
     b = getattr(problem, "band", None)
-    return b.rule if b is not None else "the number of natural modes was given"
+    return (b.rule if b is not None
+            else f"the lowest {problem.modes.n_modes} natural modes (n_modes={problem.modes.n_modes})")
 
 
 def select_modes(problem, modes, default="tracked", max_modes=None) -> Selection:
@@ -130,7 +131,7 @@ def select_modes(problem, modes, default="tracked", max_modes=None) -> Selection
                              f"numbers, got {modes!r}")
         idx = _parse(modes, n, default)
         given = True
-        rule = "given (modes option)"
+        rule = f"given: modes={modes!r}"
         if default == "pair" and len(idx) != 2:
             raise ValueError(f"modes must be a pair (vertical, torsional) of 1-based mode "
                              f"numbers, got {modes!r}")
