@@ -106,27 +106,43 @@ def _modes(p):
                 for k, f, lab in rows]}
             print(json.dumps(out))
             return 0
-        print(f"Natural modes of {case.name!r} ({case.model().description or 'no description'})")
-        print(f"{'Mode':>4}  {'Frequency (Hz)':>14}  {'Shape':<5}  "
-              f"{'vert':>5} {'lat':>5} {'tors':>5} {'long':>5}  {'deck':>5}")
-        for (k, f, lab), share, frac in zip(rows, modes.energy_share, modes.deck_fraction):
-            sh = " ".join(f"{s:5.2f}" for s in share)
-            print(f"{k:>4}  {f:>14.4f}  {lab:<5}  {sh}  {frac:5.2f}")
-        print("Shape: S/A symmetric/antisymmetric; V vertical, L lateral, T torsional, "
-              "LS longitudinal sway (dominant share of the deck's kinetic energy)")
-        damping = ("none" if case.damping_ratio is None
-                   else f"modal damping ratio {case.damping_ratio:g}")
-        print(f"mass: {case.mass_kind}; structural damping: {damping}")
-        deck_comps = {"V", "L", "T", "LS"}
-        if any(lab.split("-")[-1] not in deck_comps for _, _, lab in rows):
-            print("A label naming an element group (e.g. 'tower'): less than half of the "
-                  "mode's kinetic energy is in the deck")
-        if case.assumptions:
-            print("Assumptions and sources:")
-        for a in case.assumptions:
-            print(f"  - {a}")
+        print("\n".join(_modes_text(case, modes, rows)))
         return 0
     return run
+
+
+#: what the parts of a mode label mean (``flutterbench modes``' legend)
+_LABEL_WORDS = {"S": "symmetric", "A": "antisymmetric", "V": "vertical", "L": "lateral",
+                "T": "torsional", "LS": "longitudinal sway"}
+
+
+def _modes_text(case, modes, rows):
+    """Lines of ``flutterbench modes``: a heading only above something, a
+    legend only of the label parts that occur."""
+    desc = case.model().description
+    lines = [f"Natural modes of {case.name!r}" + (f" ({desc})" if desc else "")]
+    if rows:
+        lines.append(f"{'Mode':>4}  {'Frequency (Hz)':>14}  {'Shape':<5}  "
+                     f"{'vert':>5} {'lat':>5} {'tors':>5} {'long':>5}  {'deck':>5}")
+    for (k, f, lab), share, frac in zip(rows, modes.energy_share, modes.deck_fraction):
+        sh = " ".join(f"{s:5.2f}" for s in share)
+        lines.append(f"{k:>4}  {f:>14.4f}  {lab:<5}  {sh}  {frac:5.2f}")
+    parts = {p for _, _, lab in rows for p in lab.split("-")}
+    words = [f"{p} {w}" for p, w in _LABEL_WORDS.items() if p in parts]
+    if words:
+        lines.append(f"Shape: {', '.join(words)} (dominant share of the deck's kinetic "
+                     f"energy)")
+    damping = ("none" if case.damping_ratio is None
+               else f"modal damping ratio {case.damping_ratio:g}")
+    lines.append(f"mass: {case.mass_kind}; structural damping: {damping}")
+    if any(lab.split("-")[-1] not in ("V", "L", "T", "LS") for _, _, lab in rows):
+        lines.append("A label naming an element group (e.g. 'tower'): less than half of the "
+                     "mode's kinetic energy is in the deck")
+    notes = [a for a in case.assumptions if str(a).strip()]
+    if notes:
+        lines.append("Assumptions and sources:")
+        lines.extend(f"  - {a}" for a in notes)
+    return lines
 
 
 # modules whose import registers further sub-commands

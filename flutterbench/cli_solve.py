@@ -40,7 +40,8 @@ def _solve(p):
     p.add_argument("case", help="built-in case name or path of a TOML case file")
     p.add_argument("--solver", default="full-order", help="solver name (see 'solvers')")
     p.add_argument("--speeds", help="wind speeds START:STOP:STEP in m/s (default: 0 to "
-                   "1.5 x the larger of the Selberg and Van der Put estimates, 61 speeds)")
+                   "1.5 x the larger of the Selberg and Van der Put estimates in round steps, "
+                   "at most 61 speeds)")
     p.add_argument("--modes", help="N (the first N natural modes) or a list such as 2,5,12: "
                    "the modes tracked (full-order, time-domain) or the basis (multimode); "
                    "V,T for two-mode (default: chosen by the solver from the flutter band)")

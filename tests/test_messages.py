@@ -5,6 +5,8 @@ derivatives are listed; an unknown option names every valid one with a close
 match; the default speed grid has round steps; progress bars only on a
 terminal's stderr; ``flutterbench modes`` prints no empty heading.
 """
+import io
+import sys
 import warnings
 
 import numpy as np
@@ -116,3 +118,111 @@ def test_unknown_solve_option_names_every_valid_one(name, close):
     p = fb.build_problem("case1", n_modes=4)
     with pytest.raises(TypeError, match="did you mean 'certify'"):
         get_solver("two-mode").run(p, certfy=False)
+
+
+# ----------------------------------------------------------------- default speeds
+
+@pytest.mark.parametrize("top, n", [(234.75, 61), (147.1, 61), (577.2, 61), (50.0, 61),
+                                    (12.3, 11), (0.7, 61)])
+def test_round_grid_has_round_steps(top, n):
+    from flutterbench.solvers.speeds import round_grid
+    U = round_grid(top, n)
+    step = U[1] - U[0]
+    mant = step / 10.0 ** np.floor(np.log10(step))
+    assert any(np.isclose(mant, m, rtol=1e-12) for m in (1.0, 2.0, 2.5, 5.0)), step
+    np.testing.assert_allclose(np.diff(U), step, rtol=1e-12)
+    assert U[0] == 0 and U[-1] >= top * (1 - 1e-12) and U[-2] < top
+    assert len(U) <= n
+
+
+def test_default_speeds_are_round_and_recorded():
+    p = fb.build_problem("case1", n_modes=4)
+    ds = fb.solve(p, "two-mode")
+    U = ds.wind_speed.values
+    assert U[1] - U[0] == 5.0 and U[-1] % 5.0 == 0   # 1.5 x 156.5 m/s -> 0:235:5
+    assert ds.attrs["wind_speeds_rule"].startswith("default: 0 to 235 m/s in steps of 5 m/s")
+    ds = fb.solve(p, "two-mode", wind_speeds=SPEEDS)
+    assert ds.attrs["wind_speeds_rule"] == "the wind_speeds option: 13 speeds, 0 to 240 m/s"
+
+
+# ----------------------------------------------------------------- progress bars
+
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_progress_bars_only_on_a_terminals_stderr(monkeypatch):
+    from flutterbench.solvers.progress import make_bar, progress_bar
+    monkeypatch.setattr(sys, "stderr", io.StringIO())
+    assert make_bar(3, "x", True) is None
+    with progress_bar(3, "x", True) as advance:
+        assert advance is None
+    term = _Terminal()
+    monkeypatch.setattr(sys, "stderr", term)
+    assert make_bar(3, "x", False) is None
+    with progress_bar(3, "sweep", True) as advance:
+        advance(3)
+    assert "sweep" in term.getvalue()
+
+
+def test_redirected_solve_log_has_no_progress_frames(capsys):
+    """The sweep's bar used to be drawn into a redirected stderr."""
+    assert main(["solve", "case1", "--solver", "full-order", "--speeds", "0:160:20",
+                 "--modes", "2", "--no-certificate", "--natural-modes", "4"]) == 0
+    out, err = capsys.readouterr()
+    assert "\r" not in err and "speed/s" not in err and "sweep" not in err, err
+    assert "critical wind speed" in out
+
+
+# ----------------------------------------------------------------- flutterbench modes
+
+FRAME = """
+[frame]
+nodes = [[0.0, 0.0, 0.0], [10.0, 0.0, 0.0], [20.0, 0.0, 0.0]]
+[frame.sections.s]
+EA = 1e10
+EI_y = 1e9
+EI_z = 1e9
+GJ = 1e9
+mass = 100.0
+mass_moment = 10.0
+[[frame.beams]]
+nodes = [0, 1, 2]
+section = "s"
+[frame.supports]
+0 = "all"
+"""
+
+
+def _headings_have_content(text):
+    lines = text.splitlines()
+    for k, s in enumerate(lines):
+        assert s.strip() not in ("-", "") and not s.rstrip().endswith("()"), (k, s)
+        if s.endswith(":"):
+            assert k + 1 < len(lines) and lines[k + 1].startswith("  - ") and \
+                lines[k + 1][4:].strip(), (s, lines[k + 1:k + 2])
+
+
+def test_modes_prints_no_empty_headings(tmp_path, capsys, monkeypatch):
+    """A model without description, symmetry labels or assumptions (only
+    blank ones) printed '(no description)', a legend of labels it does not
+    have and an 'Assumptions and sources:' heading over a blank item."""
+    from dataclasses import replace
+
+    import flutterbench.cases as cases
+    path = tmp_path / "frame.toml"
+    path.write_text(FRAME)
+    real = cases.get_case
+    monkeypatch.setattr(cases, "get_case",
+                        lambda name: replace(real(name), assumptions=("", "  ")))
+    assert main(["modes", str(path)]) == 0
+    out = capsys.readouterr().out
+    _headings_have_content(out)
+    assert "no description" not in out and "Assumptions" not in out
+    assert "symmetric" not in out          # no S/A label among the modes
+    monkeypatch.setattr(cases, "get_case", real)
+    assert main(["modes", "case1"]) == 0
+    out = capsys.readouterr().out
+    _headings_have_content(out)
+    assert "S symmetric, A antisymmetric" in out and "Assumptions and sources:" in out

@@ -264,10 +264,8 @@ def report(tables, failures) -> str:
 
 
 def _bar(total, enabled):
-    if not enabled:
-        return None
-    from tqdm import tqdm
-    return tqdm(total=total, unit="part", file=sys.stderr, leave=False)
+    from ..solvers.progress import make_bar
+    return make_bar(total, enabled=enabled, unit="part")
 
 
 def _load_parts():

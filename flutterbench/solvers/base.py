@@ -65,7 +65,7 @@ import numpy as np
 from ..errors import InputTypeError, did_you_mean
 from ..results import make_result
 from . import certificate as _certificate
-from .estimates import default_wind_speeds, estimates
+from .estimates import default_speeds_rule, default_wind_speeds, estimates
 from .progress import progress_bar
 from .registry import (ENTRY_POINT_GROUP, BUILTIN, available_solvers, get_solver,  # noqa: F401
                        refresh, register)
@@ -278,7 +278,8 @@ class Solver:
         problem : FlutterProblem
         wind_speeds : array_like, shape (n,), m s-1, optional
             Increasing speeds (default: 0 to 1.5 x the larger of the Selberg
-            and Van der Put estimates, 61 speeds).
+            and Van der Put estimates in round steps, at most 61 speeds;
+            the result's ``wind_speeds_rule`` says which).
         modes : None, int or sequence of int, optional
             None: the default of the solver (:mod:`.selection`); n: the first
             n natural modes; a sequence: those 1-based natural modes.
@@ -311,8 +312,12 @@ class Solver:
                 raise ValueError(f"{k} must be True or False, got {common[k]!r}")
         if common["critical_only"] and not self.supports_critical_only():
             raise ValueError(f"solver {self.name!r} has no critical-only mode")
-        U = (default_wind_speeds(problem) if common["wind_speeds"] is None
-             else check_wind_speeds(common["wind_speeds"]))
+        if common["wind_speeds"] is None:
+            U = default_wind_speeds(problem)
+            speeds_rule = default_speeds_rule(problem, U)
+        else:
+            U = check_wind_speeds(common["wind_speeds"])
+            speeds_rule = f"the wind_speeds option: {U.size} speeds, {U[0]:g} to {U[-1]:g} m/s"
         sel = select_modes(problem, common["modes"], self.default_modes, self.max_modes)
         from threadpoolctl import threadpool_limits
         with threadpool_limits(limits=self.blas_threads, user_api="blas"), \
@@ -331,6 +336,7 @@ class Solver:
         options_record = {**{k: common[k] for k in ("modes", "certify", "critical_only")},
                           **mine}
         ds = self._dataset(problem, job, out, crit, cert, options_record, self._counters(ctx))
+        ds.attrs["wind_speeds_rule"] = speeds_rule
         note = self._fallback_note(ctx)
         if note:
             old = ds.attrs.get("status_reason", "")

@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .speeds import round_grid
+
 
 def selberg(omega_h, omega_a, width, mass, mass_moment, air_density):
     """Selberg's flutter speed estimate, m/s."""
@@ -87,11 +89,26 @@ def estimates(problem) -> dict:
 
 
 def default_wind_speeds(problem, n=61):
-    """Default sweep: 0 to 1.5 times the larger of the Selberg and Van der Put
-    estimates (at least 50 m/s; 200 m/s when the model has no vertical-
-    torsional pair), in ``n`` equal steps."""
+    """Default sweep: from 0 to 1.5 times the larger of the Selberg and Van
+    der Put estimates (at least 50 m/s; 200 m/s when the model has no
+    vertical-torsional pair), in round steps (1, 2, 2.5 or 5 x 10^k m/s,
+    :func:`~flutterbench.solvers.speeds.round_grid`), at most ``n`` speeds;
+    the top is the first multiple of the step at or above that speed."""
+    return round_grid(_default_top(problem), n)
+
+
+def _default_top(problem):
     e = estimates(problem)
     vals = [v for v in (e["selberg"], e["van_der_put"]) if np.isfinite(v)]
-    top = 1.5 * max(vals) if vals else 200.0
-    top = float(np.ceil(max(top, 50.0) / 10.0) * 10.0)
-    return np.linspace(0.0, top, n)
+    return max(1.5 * max(vals) if vals else 200.0, 50.0)
+
+
+def default_speeds_rule(problem, U) -> str:
+    """The rule of :func:`default_wind_speeds` in words, for a result (``U``
+    the speeds it gave)."""
+    e = estimates(problem)
+    why = (f"1.5 x the larger of the Selberg ({e['selberg']:.4g} m/s) and Van der Put "
+           f"({e['van_der_put']:.4g} m/s) estimates" if np.isfinite(e["selberg"])
+           or np.isfinite(e["van_der_put"]) else "no vertical-torsional pair: 200 m/s")
+    return (f"default: 0 to {U[-1]:g} m/s in steps of {U[1] - U[0]:g} m/s ({why}, at least "
+            f"50 m/s, rounded up to the step)")

@@ -25,8 +25,11 @@ import numpy as np
 from .._memory import format_bytes
 from ..errors import InputTypeError, ModelSizeError
 
-__all__ = ["MAX_SPEEDS", "MAX_SWEEP_SPEED", "MAX_WIND_SPEED", "check_wind_speeds",
-           "speed_range"]
+__all__ = ["MAX_SPEEDS", "MAX_SWEEP_SPEED", "MAX_WIND_SPEED", "ROUND_STEPS",
+           "check_wind_speeds", "round_grid", "round_step", "speed_range"]
+
+#: Mantissas of a round step, times a power of ten (m/s).
+ROUND_STEPS = (1.0, 2.0, 2.5, 5.0)
 
 #: Largest number of speeds in one sweep (each costs eigen-solves per mode).
 MAX_SPEEDS = 100_000
@@ -95,6 +98,40 @@ def check_wind_speeds(wind_speeds, name: str = "wind_speeds",
         raise ValueError(f"{name} must be strictly increasing, but {U[k + 1]!r} follows "
                          f"{U[k]!r}")
     return U
+
+
+def round_step(step: float) -> float:
+    """The smallest round step (:data:`ROUND_STEPS` x 10^k) not below ``step`` > 0.
+
+    >>> [round_step(s) for s in (3.9125, 0.3, 1.0, 12.0, 2.2)]
+    [5.0, 0.5, 1.0, 20.0, 2.5]
+    """
+    if not (math.isfinite(step) and step > 0):
+        raise ValueError(f"step must be positive and finite, got {step!r}")
+    e = math.floor(math.log10(step))
+    for k in (e, e + 1):
+        for m in ROUND_STEPS:
+            s = float(f"{m}e{k}")                     # exact decimal, no 2.5*10**-1 drift
+            if s >= step * (1 - 1e-12):
+                return s
+    raise AssertionError("unreachable")  # pragma: no cover
+
+
+def round_grid(top: float, n: int) -> np.ndarray:
+    """Speeds 0, s, 2 s, ..., with the round step s = :func:`round_step`
+    (top / (n - 1)), up to the first multiple of s at or above ``top``
+    (m/s): at most ``n`` speeds.
+
+    >>> round_grid(234.75, 61)
+    array([  0.,   5.,  10.,  15.,  20.,  25.,  30.,  35.,  40.,  45.,  50.,
+            55.,  60.,  65.,  70.,  75.,  80.,  85.,  90.,  95., 100., 105.,
+           110., 115., 120., 125., 130., 135., 140., 145., 150., 155., 160.,
+           165., 170., 175., 180., 185., 190., 195., 200., 205., 210., 215.,
+           220., 225., 230., 235.])
+    """
+    s = round_step(top / (n - 1))
+    k = math.ceil(top / s * (1 - 1e-12))
+    return s * np.arange(k + 1)
 
 
 def speed_range(start: float, stop: float, step: float) -> np.ndarray:

@@ -185,6 +185,19 @@ def _sigterm_as_interrupt():
         signal.signal(signal.SIGTERM, old)
 
 
+class _NoBar:
+    """Stands in for a progress bar that is not drawn."""
+
+    def update(self, n=1):
+        pass
+
+    def set_postfix(self, *args, **kwargs):
+        pass
+
+    def close(self):
+        pass
+
+
 def _failed_row(index, exc) -> dict:
     return failed_row(index, f"{type(exc).__name__}: {exc}")
 
@@ -192,7 +205,7 @@ def _failed_row(index, exc) -> dict:
 def _execute(client, todo, total, done, ckpt, progress, checkpoint_interval, window):
     """Submit the tasks through a bounded window; rows into ``done``."""
     from distributed import KilledWorker, as_completed
-    from tqdm.auto import tqdm
+    from ..solvers.progress import make_bar
     run = uuid.uuid4().hex[:8]
     it = iter(todo)
     pending = as_completed()
@@ -209,8 +222,8 @@ def _execute(client, todo, total, done, ckpt, progress, checkpoint_interval, win
     for _ in range(window):
         submit_next()
     buffer, last = [], time.monotonic()
-    bar = tqdm(total=total, initial=len(done), unit="point", disable=not progress,
-               desc="study", dynamic_ncols=True)
+    bar = make_bar(total, "study", progress, unit="point", initial=len(done),
+                   dynamic_ncols=True) or _NoBar()
     n_failed = sum(1 for r in done.values() if r["status"] == FAILED)
     try:
         for fut in pending:
