@@ -24,12 +24,11 @@ numbers: grid differences are not masked by sampling noise).
 """
 from __future__ import annotations
 
-import hashlib
 import itertools
-from pathlib import Path
 
 import numpy as np
 
+from .inputs import inputs_digest
 from .spec import SAMPLE_KEYS, StudySpec
 
 #: grid keys that are solver options rather than problem parameters
@@ -72,12 +71,12 @@ def sample_factors(spec: StudySpec):
     return seeds, fac
 
 
-def _case_digest(case: str) -> str:
-    """Content digest of a case file ('' for a built-in case): it keys the
-    workers' cache, so an edited file is never served stale."""
-    if Path(case).is_file():
-        return hashlib.sha256(Path(case).read_bytes()).hexdigest()[:16]
-    return ""
+def _case_digest(case: str, derivatives=None) -> str:
+    """Content digest of a case file, of every file it names and of the
+    study's derivative table ('' for a built-in case and a named set,
+    :func:`.inputs.inputs_digest`): it keys the workers' cache, so an edited
+    case, model file or derivative table is never served stale."""
+    return inputs_digest([case], [derivatives])[:16]
 
 
 def inactive_dims(spec: StudySpec, solver: str) -> tuple:
@@ -159,7 +158,7 @@ def tasks(spec: StudySpec, skip=()):
         solver = values.pop("solver")
         case = values.pop("case", spec.case)
         if case not in per_case:
-            per_case[case] = _case_digest(case), nominal_damping(spec, case)
+            per_case[case] = _case_digest(case, spec.derivatives), nominal_damping(spec, case)
         digest, nominal = per_case[case]
         opts, policy = per_solver[solver]
         opts = dict(opts)

@@ -149,7 +149,11 @@ class StudySpec:
             (self.sample.n,) if self.sample else ())
 
     def digest(self) -> str:
-        """SHA-256 of everything that determines the results (not the comments)."""
+        """SHA-256 of everything that determines the results (not the comments):
+        the parameters and the contents of every input file (case files, the
+        files they name, the derivative table: :mod:`.inputs`)."""
+        from .inputs import inputs_digest
+        cases = [self.case] if self.case is not None else list(self.grid.get("case", ()))
         d = {"case": self.case, "solvers": self.solvers,
              "speeds": None if self.speeds is None else [float(u) for u in self.speeds],
              "n_modes": self.n_modes, "damping": self.damping, "damping_fit": self.damping_fit,
@@ -157,7 +161,8 @@ class StudySpec:
              "derivatives": self.derivatives, "critical_only": self.critical_only,
              "grid": {k: list(v) for k, v in self.grid.items()}, "options": self.options,
              "sample": None if self.sample is None else [self.sample.n, self.sample.seed,
-                                                         self.sample.scale]}
+                                                         self.sample.scale],
+             "inputs": inputs_digest(cases, [self.derivatives])}
         return hashlib.sha256(json.dumps(d, sort_keys=True, default=str).encode()).hexdigest()
 
 

@@ -1,0 +1,74 @@
+"""Issue 21, item 5: known defects, each with a test that failed before the fix.
+
+(The ScaledDerivatives defect is tested in ``test_problem_variants.py``.)
+"""
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from flutterbench.aero import write_derivative_table
+from flutterbench.cli import main
+from flutterbench.studies import parse_study
+from flutterbench.studies.checkpoint import Checkpoint
+from flutterbench.studies.points import tasks
+
+ROOT_CASE = (Path(__file__).resolve().parents[1] / "examples" / "case1.toml").read_text()
+
+
+# ----------------------------------------------------------------- study digests
+
+def _study(folder, case="case.toml", extra=""):
+    text = f'case = "{case}"\nsolvers = ["two-mode"]\nspeeds = "0:200:50"\n{extra}'
+    return parse_study(text, folder / "study.toml")
+
+
+def _edit(path, old, new):
+    text = path.read_text()
+    assert old in text, (old, path)
+    path.write_text(text.replace(old, new, 1))
+
+
+def test_study_digest_follows_the_case_file_and_its_table(tmp_path):
+    """The digest hashed the paths only: an edited derivative table (or case)
+    was resumed from stale results."""
+    write_derivative_table(tmp_path / "fd.csv", "theodorsen", np.linspace(1.0, 30.0, 30))
+    (tmp_path / "case.toml").write_text(ROOT_CASE.replace('derivatives = "theodorsen"',
+                                                          'derivatives = "fd.csv"'))
+    spec = _study(tmp_path)
+    d0, t0 = spec.digest(), next(tasks(spec))["case_digest"]
+    assert _study(tmp_path).digest() == d0                      # nothing edited: same
+    ckpt = Checkpoint(tmp_path / "out.nc", d0)
+    assert ckpt.start(False) == {}
+    write_derivative_table(tmp_path / "fd.csv", "theodorsen", np.linspace(1.0, 31.0, 30))
+    spec = _study(tmp_path)
+    d1, t1 = spec.digest(), next(tasks(spec))["case_digest"]
+    assert d1 != d0 and t1 != t0
+    with pytest.raises(ValueError, match="belongs to another study"):
+        Checkpoint(tmp_path / "out.nc", d1).start(True)
+    _edit(tmp_path / "case.toml", "mass = 2.0e4", "mass = 2.1e4")
+    assert _study(tmp_path).digest() not in (d0, d1)
+
+
+def test_study_digest_follows_imported_model_files_and_the_studys_table(tmp_path):
+    assert main(["export", "case1", "-o", str(tmp_path / "mm")]) == 0
+    spec = _study(tmp_path, "mm/case.toml")
+    d0, t0 = spec.digest(), next(tasks(spec))["case_digest"]
+    mass = tmp_path / "mm" / "mass.mtx"
+    lines = mass.read_text().splitlines()
+    k = next(i for i, s in enumerate(lines) if s and s[0] != "%" and len(s.split()) == 3
+             and i > 2)
+    a, b, v = lines[k].split()
+    lines[k] = f"{a} {b} {float(v) * 1.01!r}"
+    mass.write_text("\n".join(lines) + "\n")
+    spec = _study(tmp_path, "mm/case.toml")
+    assert spec.digest() != d0 and next(tasks(spec))["case_digest"] != t0
+    # the study's own derivative table
+    write_derivative_table(tmp_path / "s.csv", "theodorsen", np.linspace(1.0, 30.0, 30))
+    s0 = _study(tmp_path, "case1", 'derivatives = "s.csv"\n')
+    d0, t0 = s0.digest(), next(tasks(s0))["case_digest"]
+    write_derivative_table(tmp_path / "s.csv", "theodorsen", np.linspace(1.0, 31.0, 30))
+    s1 = _study(tmp_path, "case1", 'derivatives = "s.csv"\n')
+    assert s1.digest() != d0 and next(tasks(s1))["case_digest"] != t0
+    assert next(tasks(_study(tmp_path, "case1")))["case_digest"] == ""
