@@ -72,3 +72,46 @@ def test_study_digest_follows_imported_model_files_and_the_studys_table(tmp_path
     s1 = _study(tmp_path, "case1", 'derivatives = "s.csv"\n')
     assert s1.digest() != d0 and next(tasks(s1))["case_digest"] != t0
     assert next(tasks(_study(tmp_path, "case1")))["case_digest"] == ""
+
+
+# ----------------------------------------------------------------- mechanism check
+
+def _deck(n, stiffness=1.0, mm=False, supports=None):
+    """Case 1's deck in n elements, stiffnesses times ``stiffness``, in N and
+    m or in N and mm; ``supports`` replaces the simply supported ends."""
+    from dataclasses import replace
+
+    from flutterbench.cases import case1, uniform_deck
+    sec = case1().structure.elements[0].section
+    u = 1e3 if mm else 1.0                       # mm per m
+    sec = replace(sec, EA=sec.EA * stiffness, EI_y=sec.EI_y * stiffness * u**2,
+                  EI_z=sec.EI_z * stiffness * u**2, GJ=sec.GJ * stiffness * u**2,
+                  mass=sec.mass / u, mass_moment=sec.mass_moment * u)
+    st = uniform_deck(300.0 * u, n, 40.0 * u, sec, "clamped")
+    return st if supports is None else replace(st, supports=supports(n))
+
+
+SCALES = [(1.0, False), (1e9, False), (1e-6, False), (1.0, True), (1e9, True)]
+
+
+@pytest.mark.parametrize("stiffness, mm", SCALES)
+def test_a_fine_mechanism_is_caught_at_any_scale(stiffness, mm):
+    """1000 elements held against everything but the rotation about the deck
+    axis: a mechanism (rigid torsion).  The old check (block inverse iteration
+    on K + 1e-8 I, four steps, absolute 1e-14) accepted it at every scale."""
+    from flutterbench.structure import assemble
+    from flutterbench.structure.assembly import MechanismError
+    pinned = lambda n: {0: ("ux", "uy", "uz"), n: ("uy", "uz")}  # noqa: E731
+    with pytest.raises(MechanismError, match="free to move in rx"):
+        assemble(_deck(1000, stiffness, mm, pinned))
+    with pytest.raises(MechanismError, match="free to move in rx"):
+        assemble(_deck(20, stiffness, mm, pinned))
+
+
+@pytest.mark.parametrize("stiffness, mm", SCALES)
+def test_a_fine_sound_model_is_accepted_at_any_scale(stiffness, mm):
+    from flutterbench.structure import assemble
+    for n in (20, 1000):
+        assemble(_deck(n, stiffness, mm))                       # clamped: sound
+    torsion = lambda n: {0: ("ux", "uy", "uz", "rx"), n: ("uy", "uz")}  # noqa: E731
+    assemble(_deck(1000, stiffness, mm, torsion))              # held in torsion: sound

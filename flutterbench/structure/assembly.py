@@ -260,10 +260,14 @@ def _drop_empty(T, K, M):
     return T[:, idx].tocsr(), Kr[idx][:, idx], Mr[idx][:, idx], keep
 
 
-#: lowest eigenvalue of the diagonally scaled stiffness below which the
-#: structure is a mechanism (round-off level; a 3 km beam of 0.5 m elements
-#: has about 1e-13)
-MECHANISM_EIGENVALUE = 1e-14
+#: lowest eigenvalue of the diagonally scaled stiffness, relative to its
+#: norm (largest absolute row sum), below which the structure is a mechanism:
+#: a few times the round-off of double precision.  The diagonal scaling and
+#: the norm make the test independent of the units and of the size of the
+#: stiffnesses (N or kN, m or mm, 1 or 1e9).  A mechanism computes at about
+#: 1e-17; a sound cantilever of 3000 beam elements at 2e-15 (the lowest
+#: eigenvalue falls like (h/L)^4).
+MECHANISM_RELATIVE = 1e-15
 
 
 def check_mechanism(K, structure: Structure, dofs, tol=1e-10):
@@ -317,23 +321,44 @@ def check_mechanism(K, structure: Structure, dofs, tol=1e-10):
     # of K grows like (L/h)^4): a mechanism's lowest eigenvalue of the scaled
     # stiffness is at round-off, a fine beam's about pi^4 (h/L)^4
     near = _near_null(Ks)
-    if near[0][0] > MECHANISM_EIGENVALUE:
+    if near[0][0] > MECHANISM_RELATIVE * _norm(Ks):
         return
     raise MechanismError(
         f"the structure {structure.name!r} is a mechanism after supports are applied: "
         f"{_free_motion(Ks, dofs, near=near)}; add supports or stiffness")
 
 
-def _near_null(Ks, k=6):
+def _norm(Ks) -> float:
+    """Largest absolute row sum of a matrix (an upper bound of its eigenvalues)."""
+    return float(np.asarray(abs(Ks).sum(axis=1)).max())
+
+
+#: shift of the inverse iteration of :func:`_near_null`, relative to the norm
+#: of the scaled stiffness: above round-off (the shifted matrix factors
+#: stably), below the lowest eigenvalue of any sound model it must tell from a
+#: mechanism (a fine mesh has many eigenvalues below a larger shift, and the
+#: null vector does not separate from them)
+NEAR_NULL_SHIFT = 1e-14
+
+
+def _near_null(Ks, k=6, max_iter=60, rtol=1e-3):
     """Lowest eigenvalues (k,) and vectors (n, k) of a diagonally scaled
-    stiffness, by block inverse iteration on ``Ks + 1e-8 I``."""
+    stiffness, by block inverse iteration on ``Ks + mu I`` (mu =
+    :data:`NEAR_NULL_SHIFT` x its norm), iterated until the lowest Ritz value
+    settles (relative ``rtol``, or to round-off)."""
     n = Ks.shape[0]
     k = min(k, n)
-    lu = spla.splu((Ks + 1e-8 * sp.identity(n, format="csc")).tocsc(), permc_spec="COLAMD")
+    mu = NEAR_NULL_SHIFT * _norm(Ks)
+    lu = spla.splu((Ks + mu * sp.identity(n, format="csc")).tocsc(), permc_spec="COLAMD")
     X = np.random.default_rng(0).standard_normal((n, k))
-    for _ in range(4):
+    last = np.inf
+    for _ in range(max_iter):
         X, _r = np.linalg.qr(lu.solve(X))
-    lam, W = np.linalg.eigh(X.T @ (Ks @ X))
+        lam, W = np.linalg.eigh(X.T @ (Ks @ X))
+        if abs(lam[0] - last) <= rtol * abs(lam[0]) + 1e-2 * np.finfo(float).eps * mu / \
+                NEAR_NULL_SHIFT:
+            break
+        last = lam[0]
     return lam, X @ W
 
 
@@ -345,7 +370,8 @@ def _free_motion(Ks, dofs, k=6, near=None):
     moves most.
     """
     lam, V = _near_null(Ks, k) if near is None else near
-    null = V[:, lam < 1e-9] if np.any(lam < 1e-9) else V[:, :1]
+    zero = lam < 10 * MECHANISM_RELATIVE * _norm(Ks)
+    null = V[:, zero] if np.any(zero) else V[:, :1]
     comp = np.asarray(dofs) % 6
     share = np.bincount(comp, weights=(null**2).sum(axis=1), minlength=6)
     share /= share.sum()
