@@ -115,3 +115,46 @@ def test_a_fine_sound_model_is_accepted_at_any_scale(stiffness, mm):
         assemble(_deck(n, stiffness, mm))                       # clamped: sound
     torsion = lambda n: {0: ("ux", "uy", "uz", "rx"), n: ("uy", "uz")}  # noqa: E731
     assemble(_deck(1000, stiffness, mm, torsion))              # held in torsion: sound
+
+
+# ----------------------------------------------------------------- form finding
+
+def _demo_layout():
+    from flutterbench.cases.suspension import SuspensionLayout
+    return SuspensionLayout(main_span=240.0, side_spans=(60.0, 60.0), sag=24.0,
+                            cable_spacing=12.0, hanger_spacing=12.0, tower_height=50.0,
+                            mid_hanger=2.0, deck_width=14.0, backstay_elements=3)
+
+
+def test_unconverged_form_finding_warns_and_is_recorded():
+    """It returned after max_iter without a word."""
+    from flutterbench.cases.suspension import DEMO_PROPERTIES, suspension_bridge
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ok = suspension_bridge(_demo_layout(), DEMO_PROPERTIES)
+    assert ok.dead_load.converged and ok.dead_load.geometry_change < 1e-10
+    assert not any("form finding" in a for a in ok.structure.assumptions)
+    with pytest.warns(RuntimeWarning, match="form finding NOT converged: after 2 iterations"):
+        m = suspension_bridge(_demo_layout(), DEMO_PROPERTIES, max_iter=2)
+    assert not m.dead_load.converged and m.dead_load.iterations == 2
+    note = [a for a in m.structure.assumptions if "form finding" in a]
+    assert len(note) == 1 and f"{m.dead_load.geometry_change:.3g} m" in note[0]
+    with pytest.raises(ValueError, match="max_iter"):
+        suspension_bridge(_demo_layout(), DEMO_PROPERTIES, max_iter=0)
+
+
+def test_unconverged_form_finding_reaches_the_result():
+    """Through a built-in case (Humen's reconstruction) into a result's assumptions."""
+    import functools
+    from dataclasses import replace
+
+    import flutterbench as fb
+    from flutterbench.cases import humen as hm
+    from flutterbench.cases.suspension import suspension_bridge
+    rec = replace(hm._RECONSTRUCTION, generator=functools.partial(suspension_bridge, max_iter=1))
+    with pytest.warns(RuntimeWarning, match="form finding NOT converged"):
+        case = rec.case(air_density=hm.AIR_DENSITY, stand_in=hm.STAND_IN)
+    assert any("form finding NOT converged" in a for a in case.assumptions)
+    assert case.assumptions[-1] == hm.STAND_IN
+    p = fb.build_problem(case, n_modes=12)
+    assert "form finding NOT converged" in p.metadata()["assumptions"]

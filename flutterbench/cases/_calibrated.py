@@ -71,8 +71,11 @@ class Reconstruction:
         """The built-in :class:`~flutterbench.cases.case.Case` of the model at
         ``values``, with Theodorsen's derivatives; ``stand_in`` (str) is the
         assumption that says what those derivatives stand in for."""
-        assumptions = self.assumptions + (stand_in,)
-        st = replace(self.model(values).structure, assumptions=assumptions)
+        st = self.model(values).structure
+        # the generator's own notes (e.g. unconverged form finding) stay
+        extra = tuple(a for a in st.assumptions if a not in self.assumptions)
+        assumptions = self.assumptions + extra + (stand_in,)
+        st = replace(st, assumptions=assumptions)
         return Case(name=self.name, structure=st, air_density=air_density,
                     derivatives="theodorsen", damping_ratio=damping_ratio,
                     description=self.description, assumptions=assumptions, mass_kind="lumped")

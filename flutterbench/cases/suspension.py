@@ -49,6 +49,7 @@ the natural calibration parameters).
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -227,6 +228,10 @@ class SuspensionDeadLoad:
         Fixed-point iterations of the geometry.
     geometry_change : float, m
         Largest change of a cable node's height in the last iteration.
+    converged : bool
+        Whether that change fell below the tolerance within the iterations
+        allowed (if not, the generator warns and says so in the structure's
+        assumptions, with the residual).
     """
 
     horizontal_force: float
@@ -235,6 +240,7 @@ class SuspensionDeadLoad:
     weight: float
     iterations: int
     geometry_change: float
+    converged: bool = True
 
 
 @dataclass(frozen=True, eq=False)
@@ -354,14 +360,15 @@ def _dead_load_geometry(layout, props, tol=1e-10, max_iter=50):
     if np.any(z[1:-1] <= 0):
         raise ValueError("the main cable reaches the deck: increase mid_hanger")
     return dict(z_main=z, back=back, H=H, hanger_tension=T_h, hanger_area=A_h,
-                iterations=it, change=change)
+                iterations=it, change=change, converged=bool(change < tol), tol=tol)
 
 
 # --------------------------------------------------------------------------- building
 
 def suspension_bridge(layout: SuspensionLayout, props: SuspensionProperties, *,
                       name: str = "suspension", description: str = "",
-                      assumptions=()) -> SuspensionModel:
+                      assumptions=(), tol: float = 1e-10,
+                      max_iter: int = 50) -> SuspensionModel:
     """Generate a suspension bridge in its dead-load state.
 
     Parameters
@@ -370,6 +377,14 @@ def suspension_bridge(layout: SuspensionLayout, props: SuspensionProperties, *,
     props : SuspensionProperties
     name, description, assumptions
         Passed on to the :class:`Structure`.
+    tol : float, m
+        Form finding: the cable geometry is converged when no cable node
+        moves more than ``tol`` in one fixed-point iteration.
+    max_iter : int
+        Most form-finding iterations.  Unconverged after them, the generator
+        warns (:class:`RuntimeWarning`) and adds the residual (the last
+        change of the geometry) to the structure's assumptions, which every
+        result of the model carries.
 
     Returns
     -------
@@ -388,7 +403,18 @@ def suspension_bridge(layout: SuspensionLayout, props: SuspensionProperties, *,
     >>> round(m.dead_load.horizontal_force / 1e6, 2)    # MN
     12.29
     """
-    geo = _dead_load_geometry(layout, props)
+    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
+        raise ValueError(f"max_iter must be a positive integer, got {max_iter!r}")
+    if not (np.isfinite(tol) and tol > 0):
+        raise ValueError(f"tol must be a positive length (m), got {tol!r}")
+    geo = _dead_load_geometry(layout, props, tol=float(tol), max_iter=int(max_iter))
+    if not geo["converged"]:
+        note = (f"dead-load form finding NOT converged: after {geo['iterations']} iterations "
+                f"the cable geometry still moved by {geo['change']:.3g} m in the last one "
+                f"(tolerance {geo['tol']:.3g} m); the cable shape, tensions and geometric "
+                f"stiffness are those of the last iteration")
+        warnings.warn(f"{name}: {note}", RuntimeWarning, stacklevel=2)
+        assumptions = tuple(assumptions) + (note,)
     deck_sec, tower_sec = _sections(props)
     b = Builder()
     deck, deck_el, supports = _deck(b, layout, deck_sec)
@@ -410,7 +436,8 @@ def suspension_bridge(layout: SuspensionLayout, props: SuspensionProperties, *,
     residual, weight = axial_equilibrium_residual(st, g=props.gravity)
     state = SuspensionDeadLoad(horizontal_force=geo["H"], axial_forces=forces,
                                equilibrium_residual=residual, weight=weight,
-                               iterations=geo["iterations"], geometry_change=geo["change"])
+                               iterations=geo["iterations"], geometry_change=geo["change"],
+                               converged=geo["converged"])
     return SuspensionModel(structure=st, dead_load=state,
                            cable_elements=np.array(cable_el), backstay_elements=np.array(back_el),
                            hanger_elements=np.array(hanger_el),
