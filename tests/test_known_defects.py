@@ -158,3 +158,65 @@ def test_unconverged_form_finding_reaches_the_result():
     assert case.assumptions[-1] == hm.STAND_IN
     p = fb.build_problem(case, n_modes=12)
     assert "form finding NOT converged" in p.metadata()["assumptions"]
+
+
+# ----------------------------------------------------------------- warnings of threads
+
+def test_overlapping_captures_keep_their_own_warnings():
+    """A enters, B enters, A leaves, B warns: with catch_warnings A's exit
+    restored the global state and B's warning was lost (or went to A)."""
+    import threading
+
+    from flutterbench.studies.worker import thread_warnings
+    steps = [threading.Event() for _ in range(4)]
+    out = {}
+
+    def a():
+        with thread_warnings() as caught:
+            steps[0].set()
+            steps[1].wait(10)
+            warnings.warn("from A", RuntimeWarning)
+        steps[2].set()
+        out["a"] = [str(w.message) for w in caught]
+
+    def b():
+        steps[0].wait(10)
+        with thread_warnings() as caught:
+            steps[1].set()
+            steps[2].wait(10)                      # A has left its capture
+            warnings.warn("from B", RuntimeWarning)
+            warnings.warn("from B", RuntimeWarning)
+        out["b"] = [str(w.message) for w in caught]
+
+    threads = [threading.Thread(target=f) for f in (a, b)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(30)
+    assert out == {"a": ["from A"], "b": ["from B", "from B"]}
+
+
+def test_concurrent_solves_record_their_own_warnings(tmp_path):
+    """Study points solved on threads (as a threaded Dask worker does): each
+    point's record holds its own table's warnings, none of the others'."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from flutterbench.studies.worker import solve_point
+    names = [f"table{k}" for k in range(4)]
+    for n in names:                     # narrow tables: every solve clamps and warns
+        path = write_derivative_table(tmp_path / f"{n}.csv", "theodorsen",
+                                      np.linspace(2.0, 6.0, 9))
+        path.write_text(path.read_text().replace("# name: theodorsen", f"# name: {n}"))
+    text = 'case = "case1"\nsolvers = ["two-mode"]\nspeeds = "0:200:50"\n'
+
+    task_sets = []
+    for n in names:
+        spec = parse_study(text + f'derivatives = "{n}.csv"\n', tmp_path / "s.toml")
+        task_sets.append(next(tasks(spec)))
+    for _ in range(2):
+        with ThreadPoolExecutor(max_workers=4) as pool:
+            rows = list(pool.map(solve_point, task_sets))
+        for row, n in zip(rows, names):
+            assert row["status"] != "failed", row["reason"]
+            assert f"'{n}'" in row["warnings"], (n, row["warnings"])
+            assert not any(f"'{m}'" in row["warnings"] for m in names if m != n), row["warnings"]

@@ -52,6 +52,7 @@ import tomllib
 import warnings
 from pathlib import Path
 
+from .._warnings import thread_warnings
 from ..aero.conventions import CONVENTIONS
 from ..aero.derivatives import NAMED_SETS
 from ..aero.matrices import DEFAULT_AIR_DENSITY, check_air_density
@@ -152,8 +153,7 @@ def _derivatives(f: Fields, aero, path):
         raise f.error(f"[aero] derivatives file {p} {what} (relative paths are relative to "
                       f"the case file; or one of {', '.join(NAMED_SETS)})")
     try:  # parse it now: a bad table is reported with the case file and the key
-        with warnings.catch_warnings():  # (its warnings come when the problem is built)
-            warnings.simplefilter("ignore")
+        with thread_warnings():  # dropped: they come when the problem is built
             load_derivative_table(p, **options)
     except ValueError as exc:
         raise f.error(f"[aero] derivatives: {exc}") from None

@@ -16,15 +16,14 @@ reason; it never raises.
 """
 from __future__ import annotations
 
-import contextlib
 import functools
 import os
-import threading
 import time
 import traceback
-import warnings
 
 import numpy as np
+
+from .._warnings import thread_warnings
 
 FAILED = "failed"
 
@@ -109,27 +108,6 @@ def point_speeds(task: dict, problem):
     return U
 
 
-@contextlib.contextmanager
-def _warnings_of_this_thread():
-    """Record every warning the calling thread raises (each time, not once per
-    location, so a point's record does not depend on what its worker ran
-    before); warnings of other threads (the worker's event loop) are shown as
-    usual, never recorded."""
-    tid = threading.get_ident()
-    caught = []
-    with warnings.catch_warnings():
-        warnings.simplefilter("always")
-        shown = warnings.showwarning
-
-        def show(message, category, filename, lineno, file=None, line=None):
-            if threading.get_ident() == tid:
-                caught.append(f"{category.__name__}: {message}")
-            else:
-                shown(message, category, filename, lineno, file, line)
-        warnings.showwarning = show
-        yield caught
-
-
 def solve_point(task: dict) -> dict:
     """Solve one point; a dict of the critical values, status and timing.
 
@@ -145,7 +123,9 @@ def solve_point(task: dict) -> dict:
     from ..solvers import get_solver
     t0 = time.perf_counter()
     out = failed_row(task["index"])
-    with _warnings_of_this_thread() as caught:
+    # every warning of this point's thread, each time; not the other points' of
+    # a threaded worker (thread_warnings: warnings.catch_warnings is not thread-safe)
+    with thread_warnings() as caught:
         try:
             problem = point_problem(task)
             opts = dict(task["options"])
@@ -166,7 +146,7 @@ def solve_point(task: dict) -> dict:
                 out["reason"] += " (a bug, please report; at " + " <- ".join(
                     f"{os.path.basename(f.filename)}:{f.lineno} {f.name}"
                     for f in reversed(where)) + ")"
-    msgs = list(dict.fromkeys(caught))
+    msgs = list(dict.fromkeys(f"{w.category.__name__}: {w.message}" for w in caught))
     out["warnings"] = " | ".join(msgs)[:2000]
     out["solve_time"] = time.perf_counter() - t0
     out["worker"] = os.getpid()
