@@ -31,7 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .structure import AssembledSystem, Modes, natural_modes
+from .structure import AssembledSystem, ModalSystem, Modes, natural_modes
+from .structure.modes import require_mass
 
 BAND_FACTOR = 2.5
 CERTIFICATE_FACTOR = 4.0
@@ -82,7 +83,10 @@ def first_torsion_mode(modes: Modes):
 
 
 def available_modes(system: AssembledSystem) -> int:
-    """Upper bound of the natural modes of a system (DOFs that carry mass)."""
+    """Upper bound of the natural modes of a system (DOFs that carry mass);
+    :class:`~flutterbench.errors.NoMassError` for a system without mass."""
+    if not isinstance(system, ModalSystem):
+        require_mass(system)
     return int(min(system.n_dofs, np.count_nonzero(system.M.diagonal() > 0)))
 
 

@@ -15,7 +15,8 @@ from __future__ import annotations
 
 import difflib
 
-__all__ = ["InputTypeError", "ModelSizeError", "TooManyModesError", "did_you_mean"]
+__all__ = ["InputTypeError", "ModelSizeError", "NoMassError", "TooManyModesError",
+           "did_you_mean"]
 
 
 def did_you_mean(name, choices) -> str:
@@ -36,6 +37,11 @@ class InputTypeError(TypeError, ValueError):
 
 class ModelSizeError(ValueError):
     """A model or a sweep too large to hold in memory (the message gives the estimate)."""
+
+
+class NoMassError(ValueError):
+    """A model none of whose DOFs carries mass: it has no natural modes (the
+    message says how to give it mass)."""
 
 
 class TooManyModesError(ValueError):

@@ -220,3 +220,43 @@ def test_concurrent_solves_record_their_own_warnings(tmp_path):
             assert row["status"] != "failed", row["reason"]
             assert f"'{n}'" in row["warnings"], (n, row["warnings"])
             assert not any(f"'{m}'" in row["warnings"] for m in names if m != n), row["warnings"]
+
+
+# ----------------------------------------------------------------- a model without mass
+
+NO_MASS = """
+[frame]
+nodes = [[0.0, 0.0, 0.0], [10.0, 0.0, 0.0], [20.0, 0.0, 0.0]]
+[frame.sections.s]
+EA = 1e10
+EI_y = 1e9
+EI_z = 1e9
+GJ = 1e9
+[[frame.beams]]
+nodes = [0, 1, 2]
+section = "s"
+[frame.supports]
+0 = "all"
+"""
+
+
+def test_a_model_without_mass_says_so(tmp_path, capsys):
+    """It failed with "at most 0 natural modes" (or "n_modes ... got 0")."""
+    import flutterbench as fb
+    from flutterbench.structure import natural_modes
+    path = tmp_path / "bare.toml"
+    path.write_text(NO_MASS)
+    for argv in (["modes", str(path)], ["solve", str(path)],
+                 ["solve", str(path), "--natural-modes", "4"], ["modes", str(path), "-n", "3"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert "'bare' has no mass" in err and "at most 0" not in err, (argv, err)
+        assert "mass_moment" in err and "point_masses" in err
+    from flutterbench.errors import NoMassError
+    for build in (lambda: fb.build_problem(path), lambda: fb.build_problem(path, n_modes=3),
+                  lambda: natural_modes(fb.load_case(path).structure, 3)):
+        with pytest.raises(NoMassError, match="has no mass, so it has no natural modes"):
+            build()
+    # one point mass is enough for a mode
+    path.write_text(NO_MASS + "[[frame.point_masses]]\nnode = 2\nmass = 100.0\n")
+    assert natural_modes(fb.load_case(path).structure, 1).n_modes == 1

@@ -22,7 +22,7 @@ import scipy.linalg as sla
 import scipy.sparse.linalg as spla
 from scipy.spatial import cKDTree
 
-from ..errors import TooManyModesError
+from ..errors import NoMassError, TooManyModesError
 from .assembly import AssembledSystem, UnstableStructureError, assemble, unstable_message
 from .imported import MatrixSystem, ModalSystem
 from .model import Beam, Structure
@@ -127,6 +127,22 @@ def _solve_dense_condensed(K, M, n, sigma):
     lam, Y = np.linalg.eigh(Krr + Kr0 @ G)
     pick = np.sort(np.argsort(np.abs(lam - sigma))[:n])
     return lam[pick], Qr @ Y[:, pick] + Q0 @ (G @ Y[:, pick])
+
+
+def require_mass(system):
+    """Raise :class:`~flutterbench.errors.NoMassError` if no DOF of an
+    assembled or imported system carries mass, saying how to give it some."""
+    if np.count_nonzero(system.M.diagonal() > 0):
+        return
+    st = getattr(system, "structure", None)
+    if st is None:
+        raise NoMassError("the model has no mass (its mass matrix is zero), so it has no "
+                          "natural modes: export the mass matrix with the stiffness matrix")
+    raise NoMassError(
+        f"the model {st.name!r} has no mass, so it has no natural modes: give its sections "
+        f"and trusses a mass per length (mass, kg/m, and for beams mass_moment, kg m^2/m: "
+        f"[deck.section] or [frame.sections.NAME], [[frame.trusses]] mass) or add lumped "
+        f"masses ([[frame.point_masses]]: node, mass in kg, inertia [Ix, Iy, Iz] in kg m^2)")
 
 
 def _solve(K, M, n, sigma):
@@ -407,6 +423,8 @@ def natural_modes(structure, n_modes: int = 10, mass_kind: str = "lumped",
         raise ValueError(f"n_modes must be a positive integer, got {n_modes!r}")
     system = structure if isinstance(structure, (AssembledSystem, MatrixSystem, ModalSystem)
                                      ) else assemble(structure, mass_kind)
+    if not isinstance(system, ModalSystem):
+        require_mass(system)
     if n_modes > system.n_dofs:
         raise TooManyModesError(n_modes, system.n_dofs, f"the {system.n_dofs} "
                                 f"{'modes' if isinstance(system, ModalSystem) else 'DOFs'} "
