@@ -209,6 +209,8 @@ def main(argv=None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
     except (ValueError, OSError) as exc:
+        from .cases.build import naming_case_file   # a model's trouble names its file
+        exc = naming_case_file(exc, getattr(args, "case", None))
         print(f"flutterbench: error: {_one_line(exc)}", file=sys.stderr)
         return 2
 

@@ -260,3 +260,36 @@ def test_a_model_without_mass_says_so(tmp_path, capsys):
     # one point mass is enough for a mode
     path.write_text(NO_MASS + "[[frame.point_masses]]\nnode = 2\nmass = 100.0\n")
     assert natural_modes(fb.load_case(path).structure, 1).n_modes == 1
+
+
+# ----------------------------------------------------------------- buckled under prestress
+
+BUCKLED = NO_MASS.replace('GJ = 1e9\n', 'GJ = 1e9\nmass = 100.0\nmass_moment = 10.0\n').replace(
+    "[frame.supports]", """[[frame.trusses]]
+nodes = [0, 2]
+EA = 1e10
+tension = -5e9
+group = "stay"
+[[frame.trusses]]
+nodes = [0, 1]
+EA = 1e10
+tension = -1e3
+group = "strut"
+[frame.supports]""")
+
+
+def test_buckled_structure_names_the_case_file_and_the_group(tmp_path, capsys):
+    """The message named neither the case file nor which of the compressed
+    groups (both listed) the buckling mode loses its stiffness in."""
+    import flutterbench as fb
+    path = tmp_path / "buckled.toml"
+    path.write_text(BUCKLED)
+    for argv in (["modes", str(path)], ["solve", str(path), "--solver", "multimode"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"flutterbench: error: {path}: the structure 'buckled' is "
+                              f"unstable under its prestress"), err
+        assert "loses its stiffness in truss group 'stay'" in err, err
+        assert err.count(str(path)) == 1
+    with pytest.raises(ValueError, match=f"^{path}: .*loses its stiffness in truss group"):
+        fb.build_problem(path)

@@ -9,10 +9,28 @@ import numpy as np
 
 from ..aero import AeroelasticModel, get_derivatives
 from ..band import flutter_band
-from ..errors import TooManyModesError
+from ..errors import NoMassError, TooManyModesError
 from ..problem import FlutterProblem, make_damping
 from ..structure import ModalSystem, assemble, natural_modes
+from ..structure.assembly import MechanismError, UnstableStructureError
 from .case import Case
+
+#: errors about the state of a model (not about an argument): a message of one
+#: names the case file it came from (:func:`naming_case_file`)
+MODEL_ERRORS = (MechanismError, UnstableStructureError, NoMassError)
+
+
+def naming_case_file(exc, case) -> Exception:
+    """``exc`` (one of :data:`MODEL_ERRORS`) with the case file ``case`` (a
+    path) in front of its message, or ``exc`` itself when ``case`` is not a
+    file (a built-in name, a Case) or the message names it already."""
+    from pathlib import Path
+    if not isinstance(exc, MODEL_ERRORS) or not isinstance(case, (str, Path)) or \
+            not Path(case).is_file() or str(case) in str(exc):
+        return exc
+    out = type(exc)(f"{case}: {exc}")
+    out.__cause__ = None
+    return out
 
 
 def build_problem(case, *, n_modes: int | None = None, formulation: str = "lumped",
@@ -58,7 +76,14 @@ def build_problem(case, *, n_modes: int | None = None, formulation: str = "lumpe
     """
     from . import get_case  # noqa: PLC0415 (the package imports this module)
     if not isinstance(case, Case):
-        case = get_case(case)
+        try:
+            return build_problem(get_case(case), n_modes=n_modes, formulation=formulation,
+                                 derivatives=derivatives, damping_ratio=damping_ratio,
+                                 damping_fit=damping_fit, damping_form=damping_form,
+                                 damping_modes=damping_modes,
+                                 derivative_options=derivative_options)
+        except MODEL_ERRORS as exc:
+            raise naming_case_file(exc, case) from None
     if n_modes is not None and (isinstance(n_modes, bool) or not isinstance(
             n_modes, (int, np.integer)) or n_modes < 1):
         raise ValueError(f"n_modes must be a positive integer, got {n_modes!r}")

@@ -9,7 +9,7 @@ matrices are ``T^T K T`` and ``T^T M T``.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
@@ -79,15 +79,47 @@ def compressed_elements(structure: Structure) -> str:
                      for (kind, group), (n, low, first) in groups.items())
 
 
-def unstable_message(structure: Structure, n_negative) -> str:
-    """The message of :class:`UnstableStructureError`."""
+def unstable_message(structure: Structure | None, n_negative, lost: str = "") -> str:
+    """The message of :class:`UnstableStructureError` (``structure`` None for
+    an imported model; ``lost``: the element group whose stiffness the
+    buckling mode loses, :func:`lost_stiffness`, where known)."""
+    count = f"{n_negative} negative eigenvalue{'s' * (n_negative != 1)}" \
+        if n_negative else "negative eigenvalues"
+    if structure is None:
+        return (f"the model is unstable: its stiffness matrix has {count} (a buckled state, "
+                f"or an indefinite stiffness written by the exporting program)")
     which = compressed_elements(structure)
     cause = (f"compressed: {which}" if which else
              "no element is in compression (check for negative stiffness values)")
-    count = f"{n_negative} negative eigenvalue{'s' * (n_negative != 1)}" \
-        if n_negative else "negative eigenvalues"
+    where = f"; the buckling mode loses its stiffness in {lost}" if lost else ""
     return (f"the structure {structure.name!r} is unstable under its prestress: its stiffness "
-            f"(elastic + geometric) has {count}, a buckled state; {cause}")
+            f"(elastic + geometric) has {count}, a buckled state{where}; {cause}")
+
+
+def lost_stiffness(structure: Structure, K, T) -> str:
+    """The element group whose elements hold the most negative strain energy
+    in the lowest (buckling) eigenvector of the reduced stiffness ``K``
+    (``T`` maps it to the model's DOFs), e.g. ``"truss group 'stay'"``; ''
+    when it cannot be told (the eigen-solve fails, no group is negative)."""
+    d = np.abs(K.diagonal())
+    if not np.all(d > 0):
+        return ""
+    s = sp.diags(1 / np.sqrt(d))
+    try:
+        _, v = spla.eigsh((s @ K @ s).tocsc(), k=1, which="SA", tol=1e-6, maxiter=2000)
+    except (spla.ArpackError, spla.ArpackNoConvergence, ValueError):
+        return ""
+    u = T @ (s @ v[:, 0])
+    groups: dict = {}
+    for e in structure.elements:
+        groups.setdefault((type(e).__name__.lower(), e.group), []).append(e)
+    energy = {}
+    for key, elems in groups.items():
+        Kg, _ = assemble_full(replace(structure, elements=tuple(elems), springs=(),
+                                      point_masses=(), rigid_links=()), "lumped")
+        energy[key] = float(u @ (Kg @ u))
+    (kind, group), low = min(energy.items(), key=lambda kv: kv[1])
+    return f"{kind} group {group!r}" if low < 0 else ""
 
 
 @dataclass(frozen=True, eq=False)
@@ -270,7 +302,7 @@ def _drop_empty(T, K, M):
 MECHANISM_RELATIVE = 1e-15
 
 
-def check_mechanism(K, structure: Structure, dofs, tol=1e-10):
+def check_mechanism(K, structure: Structure, dofs, tol=1e-10, T=None):
     """Raise :class:`MechanismError` if the reduced stiffness is singular,
     :class:`UnstableStructureError` if it is indefinite (a buckled prestress).
 
@@ -285,6 +317,9 @@ def check_mechanism(K, structure: Structure, dofs, tol=1e-10):
     tol : float
         A pivot of the diagonally scaled LU factors below ``tol`` times the
         largest one counts as zero.
+    T : sparse matrix, shape (6 n, nq), optional
+        Maps the reduced DOFs to the model's: with it, a buckled structure's
+        message names the element group its buckling mode loses stiffness in.
 
     The message names the dominant component of the free motion and the node
     that moves most, e.g. "free to move in uy (largest at node 15)".
@@ -312,7 +347,8 @@ def check_mechanism(K, structure: Structure, dofs, tol=1e-10):
         singular = np.abs(u).min() < tol * big
         negative = int(np.count_nonzero(u < -tol * big))
         if negative and np.array_equal(lu.perm_r, lu.perm_c):
-            raise UnstableStructureError(unstable_message(structure, negative))
+            lost = lost_stiffness(structure, K, T) if T is not None else ""
+            raise UnstableStructureError(unstable_message(structure, negative, lost))
     except RuntimeError:  # "Factor is exactly singular"
         singular = True
     if not singular:
@@ -409,5 +445,5 @@ def assemble(structure: Structure, mass_kind: str = "lumped", check: bool = True
     Kr = ((Kr + Kr.T) * 0.5).tocsr()
     Mr = ((Mr + Mr.T) * 0.5).tocsr()
     if check:
-        check_mechanism(Kr, structure, dofs)
+        check_mechanism(Kr, structure, dofs, T=T)
     return AssembledSystem(structure, Kr, Mr, T, mass_kind, dofs)
