@@ -226,3 +226,10 @@ def test_modes_prints_no_empty_headings(tmp_path, capsys, monkeypatch):
     out = capsys.readouterr().out
     _headings_have_content(out)
     assert "S symmetric, A antisymmetric" in out and "Assumptions and sources:" in out
+
+
+def test_redirected_reproduce_log_has_no_progress_frames(tmp_path, capsys):
+    assert main(["reproduce", "--only", "table1", "--quick", "--out", str(tmp_path)]) == 0
+    out, err = capsys.readouterr()
+    assert "\r" not in err and "part/s" not in err, err
+    assert "Table 1" in out or "table1" in out.lower()
