@@ -73,9 +73,9 @@ def solve(problem, solver="full-order", **options):
     for k in options:
         if k not in s.option_names():
             raise InputTypeError(
-                f"solve: unknown option {k!r}{did_you_mean(k, names + s.option_names())}; "
-                f"valid options: the problem's ({', '.join(names)}) and solver {s.name!r}'s "
-                f"({', '.join(s.option_names())})")
+                f"solver {s.name!r} has no option {k!r}, nor has the problem"
+                f"{did_you_mean(k, names + s.option_names())}; valid options: of the problem "
+                f"{', '.join(names)}; of the solver {', '.join(s.option_names())}")
     if not isinstance(problem, FlutterProblem):
         problem = build_problem(problem, **popts)
     elif popts:

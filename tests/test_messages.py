@@ -111,7 +111,7 @@ def test_unknown_solve_option_names_every_valid_one(name, close):
     with pytest.raises(TypeError) as exc:
         fb.solve("case1", "two-mode", **{name: 3})
     msg = str(exc.value)
-    assert f"unknown option {name!r}" in msg
+    assert f"solver 'two-mode' has no option {name!r}, nor has the problem" in msg
     assert (f"did you mean {close!r}?" in msg) if close else "did you mean" not in msg
     for valid in ("n_modes", "damping_ratio", "derivatives", "wind_speeds", "modes", "n_k"):
         assert valid in msg, valid
