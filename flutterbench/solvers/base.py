@@ -62,11 +62,11 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..errors import InputTypeError
+from ..errors import InputTypeError, did_you_mean
 from ..results import make_result
 from . import certificate as _certificate
 from . import coverage as _coverage
-from .estimates import default_wind_speeds, estimates
+from .estimates import default_speeds_rule, default_wind_speeds, estimates
 from .progress import progress_bar
 from .registry import (ENTRY_POINT_GROUP, BUILTIN, available_solvers, get_solver,  # noqa: F401
                        refresh, register)
@@ -279,7 +279,8 @@ class Solver:
         problem : FlutterProblem
         wind_speeds : array_like, shape (n,), m s-1, optional
             Increasing speeds (default: 0 to 1.5 x the larger of the Selberg
-            and Van der Put estimates, 61 speeds).
+            and Van der Put estimates in round steps, at most 61 speeds;
+            the result's ``wind_speeds_rule`` says which).
         modes : None, int or sequence of int, optional
             None: the default of the solver (:mod:`.selection`); n: the first
             n natural modes; a sequence: those 1-based natural modes.
@@ -300,8 +301,9 @@ class Solver:
         own = self.own_options()
         for k in options:
             if k not in COMMON_OPTIONS and k not in own:
-                raise InputTypeError(f"solver {self.name!r} has no option {k!r}; "
-                                f"valid options: {', '.join(self.option_names())}")
+                raise InputTypeError(f"solver {self.name!r} has no option {k!r}"
+                                     f"{did_you_mean(k, self.option_names())}; "
+                                     f"valid options: {', '.join(self.option_names())}")
         common = {k: options.get(k, v) for k, v in COMMON_OPTIONS.items()}
         mine = {k: options.get(k, v) for k, v in own.items()}
         if self.basis == "physical":
@@ -311,8 +313,12 @@ class Solver:
                 raise ValueError(f"{k} must be True or False, got {common[k]!r}")
         if common["critical_only"] and not self.supports_critical_only():
             raise ValueError(f"solver {self.name!r} has no critical-only mode")
-        U = (default_wind_speeds(problem) if common["wind_speeds"] is None
-             else check_wind_speeds(common["wind_speeds"]))
+        if common["wind_speeds"] is None:
+            U = default_wind_speeds(problem)
+            speeds_rule = default_speeds_rule(problem, U)
+        else:
+            U = check_wind_speeds(common["wind_speeds"])
+            speeds_rule = f"the wind_speeds option: {U.size} speeds, {U[0]:g} to {U[-1]:g} m/s"
         sel = select_modes(problem, common["modes"], self.default_modes, self.max_modes)
         from threadpoolctl import threadpool_limits
         with threadpool_limits(limits=self.blas_threads, user_api="blas"), \
@@ -331,6 +337,7 @@ class Solver:
         options_record = {**{k: common[k] for k in ("modes", "certify", "critical_only")},
                           **mine}
         ds = self._dataset(problem, job, out, crit, cert, options_record, self._counters(ctx))
+        ds.attrs["wind_speeds_rule"] = speeds_rule
         note = self._fallback_note(ctx)
         if note:
             old = ds.attrs.get("status_reason", "")
@@ -426,10 +433,32 @@ class Solver:
         for k, v in out.variables.items():
             ds[k] = v
         _derivative_range(ds, problem, crit, job.modes)
+        _derivatives_absent(ds, problem.aero.derivatives)
         return ds
 
     def __repr__(self):
         return f"<{type(self).__name__} {self.name!r}>"
+
+
+#: derivatives of the vertical-torsional motion every deck section has: one
+#: absent from a table (taken as zero) can change the flutter speed
+CORE_DERIVATIVES = ("H1", "H2", "H3", "H4", "A1", "A2", "A3", "A4")
+
+
+def _derivatives_absent(ds, d):
+    """Record the derivatives a table lacks (taken as zero) in
+    ``derivatives_absent`` (comma-separated, '' for none) and warn when one
+    of :data:`CORE_DERIVATIVES` is among them (lateral and drag terms are
+    commonly not measured: recorded only)."""
+    absent = tuple(d.absent()) if callable(getattr(d, "absent", None)) else ()
+    ds.attrs["derivatives_absent"] = ",".join(absent)
+    core = [n for n in absent if n in CORE_DERIVATIVES]
+    if core:
+        warnings.warn(f"flutter derivatives {getattr(d, 'name', '')!r}: {', '.join(core)} "
+                      f"absent from the table, taken as zero (recorded in the result's "
+                      f"derivatives_absent); give {'their columns' if len(core) > 1 else 'its column'}"
+                      f", or merge the table with a closed form "
+                      f"(flutterbench.aero.MergedDerivatives)", RuntimeWarning, stacklevel=4)
 
 
 def _derivative_range(ds, problem, crit, modes=()):

@@ -9,7 +9,7 @@ matrices are ``T^T K T`` and ``T^T M T``.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
@@ -79,15 +79,47 @@ def compressed_elements(structure: Structure) -> str:
                      for (kind, group), (n, low, first) in groups.items())
 
 
-def unstable_message(structure: Structure, n_negative) -> str:
-    """The message of :class:`UnstableStructureError`."""
+def unstable_message(structure: Structure | None, n_negative, lost: str = "") -> str:
+    """The message of :class:`UnstableStructureError` (``structure`` None for
+    an imported model; ``lost``: the element group whose stiffness the
+    buckling mode loses, :func:`lost_stiffness`, where known)."""
+    count = f"{n_negative} negative eigenvalue{'s' * (n_negative != 1)}" \
+        if n_negative else "negative eigenvalues"
+    if structure is None:
+        return (f"the model is unstable: its stiffness matrix has {count} (a buckled state, "
+                f"or an indefinite stiffness written by the exporting program)")
     which = compressed_elements(structure)
     cause = (f"compressed: {which}" if which else
              "no element is in compression (check for negative stiffness values)")
-    count = f"{n_negative} negative eigenvalue{'s' * (n_negative != 1)}" \
-        if n_negative else "negative eigenvalues"
+    where = f"; the buckling mode loses its stiffness in {lost}" if lost else ""
     return (f"the structure {structure.name!r} is unstable under its prestress: its stiffness "
-            f"(elastic + geometric) has {count}, a buckled state; {cause}")
+            f"(elastic + geometric) has {count}, a buckled state{where}; {cause}")
+
+
+def lost_stiffness(structure: Structure, K, T) -> str:
+    """The element group whose elements hold the most negative strain energy
+    in the lowest (buckling) eigenvector of the reduced stiffness ``K``
+    (``T`` maps it to the model's DOFs), e.g. ``"truss group 'stay'"``; ''
+    when it cannot be told (the eigen-solve fails, no group is negative)."""
+    d = np.abs(K.diagonal())
+    if not np.all(d > 0):
+        return ""
+    s = sp.diags(1 / np.sqrt(d))
+    try:
+        _, v = spla.eigsh((s @ K @ s).tocsc(), k=1, which="SA", tol=1e-6, maxiter=2000)
+    except (spla.ArpackError, spla.ArpackNoConvergence, ValueError):
+        return ""
+    u = T @ (s @ v[:, 0])
+    groups: dict = {}
+    for e in structure.elements:
+        groups.setdefault((type(e).__name__.lower(), e.group), []).append(e)
+    energy = {}
+    for key, elems in groups.items():
+        Kg, _ = assemble_full(replace(structure, elements=tuple(elems), springs=(),
+                                      point_masses=(), rigid_links=()), "lumped")
+        energy[key] = float(u @ (Kg @ u))
+    (kind, group), low = min(energy.items(), key=lambda kv: kv[1])
+    return f"{kind} group {group!r}" if low < 0 else ""
 
 
 @dataclass(frozen=True, eq=False)
@@ -260,13 +292,17 @@ def _drop_empty(T, K, M):
     return T[:, idx].tocsr(), Kr[idx][:, idx], Mr[idx][:, idx], keep
 
 
-#: lowest eigenvalue of the diagonally scaled stiffness below which the
-#: structure is a mechanism (round-off level; a 3 km beam of 0.5 m elements
-#: has about 1e-13)
-MECHANISM_EIGENVALUE = 1e-14
+#: lowest eigenvalue of the diagonally scaled stiffness, relative to its
+#: norm (largest absolute row sum), below which the structure is a mechanism:
+#: a few times the round-off of double precision.  The diagonal scaling and
+#: the norm make the test independent of the units and of the size of the
+#: stiffnesses (N or kN, m or mm, 1 or 1e9).  A mechanism computes at about
+#: 1e-17; a sound cantilever of 3000 beam elements at 2e-15 (the lowest
+#: eigenvalue falls like (h/L)^4).
+MECHANISM_RELATIVE = 1e-15
 
 
-def check_mechanism(K, structure: Structure, dofs, tol=1e-10):
+def check_mechanism(K, structure: Structure, dofs, tol=1e-10, T=None):
     """Raise :class:`MechanismError` if the reduced stiffness is singular,
     :class:`UnstableStructureError` if it is indefinite (a buckled prestress).
 
@@ -281,6 +317,9 @@ def check_mechanism(K, structure: Structure, dofs, tol=1e-10):
     tol : float
         A pivot of the diagonally scaled LU factors below ``tol`` times the
         largest one counts as zero.
+    T : sparse matrix, shape (6 n, nq), optional
+        Maps the reduced DOFs to the model's: with it, a buckled structure's
+        message names the element group its buckling mode loses stiffness in.
 
     The message names the dominant component of the free motion and the node
     that moves most, e.g. "free to move in uy (largest at node 15)".
@@ -308,7 +347,8 @@ def check_mechanism(K, structure: Structure, dofs, tol=1e-10):
         singular = np.abs(u).min() < tol * big
         negative = int(np.count_nonzero(u < -tol * big))
         if negative and np.array_equal(lu.perm_r, lu.perm_c):
-            raise UnstableStructureError(unstable_message(structure, negative))
+            lost = lost_stiffness(structure, K, T) if T is not None else ""
+            raise UnstableStructureError(unstable_message(structure, negative, lost))
     except RuntimeError:  # "Factor is exactly singular"
         singular = True
     if not singular:
@@ -317,23 +357,44 @@ def check_mechanism(K, structure: Structure, dofs, tol=1e-10):
     # of K grows like (L/h)^4): a mechanism's lowest eigenvalue of the scaled
     # stiffness is at round-off, a fine beam's about pi^4 (h/L)^4
     near = _near_null(Ks)
-    if near[0][0] > MECHANISM_EIGENVALUE:
+    if near[0][0] > MECHANISM_RELATIVE * _norm(Ks):
         return
     raise MechanismError(
         f"the structure {structure.name!r} is a mechanism after supports are applied: "
         f"{_free_motion(Ks, dofs, near=near)}; add supports or stiffness")
 
 
-def _near_null(Ks, k=6):
+def _norm(Ks) -> float:
+    """Largest absolute row sum of a matrix (an upper bound of its eigenvalues)."""
+    return float(np.asarray(abs(Ks).sum(axis=1)).max())
+
+
+#: shift of the inverse iteration of :func:`_near_null`, relative to the norm
+#: of the scaled stiffness: above round-off (the shifted matrix factors
+#: stably), below the lowest eigenvalue of any sound model it must tell from a
+#: mechanism (a fine mesh has many eigenvalues below a larger shift, and the
+#: null vector does not separate from them)
+NEAR_NULL_SHIFT = 1e-14
+
+
+def _near_null(Ks, k=6, max_iter=60, rtol=1e-3):
     """Lowest eigenvalues (k,) and vectors (n, k) of a diagonally scaled
-    stiffness, by block inverse iteration on ``Ks + 1e-8 I``."""
+    stiffness, by block inverse iteration on ``Ks + mu I`` (mu =
+    :data:`NEAR_NULL_SHIFT` x its norm), iterated until the lowest Ritz value
+    settles (relative ``rtol``, or to round-off)."""
     n = Ks.shape[0]
     k = min(k, n)
-    lu = spla.splu((Ks + 1e-8 * sp.identity(n, format="csc")).tocsc(), permc_spec="COLAMD")
+    mu = NEAR_NULL_SHIFT * _norm(Ks)
+    lu = spla.splu((Ks + mu * sp.identity(n, format="csc")).tocsc(), permc_spec="COLAMD")
     X = np.random.default_rng(0).standard_normal((n, k))
-    for _ in range(4):
+    last = np.inf
+    for _ in range(max_iter):
         X, _r = np.linalg.qr(lu.solve(X))
-    lam, W = np.linalg.eigh(X.T @ (Ks @ X))
+        lam, W = np.linalg.eigh(X.T @ (Ks @ X))
+        if abs(lam[0] - last) <= rtol * abs(lam[0]) + 1e-2 * np.finfo(float).eps * mu / \
+                NEAR_NULL_SHIFT:
+            break
+        last = lam[0]
     return lam, X @ W
 
 
@@ -345,7 +406,8 @@ def _free_motion(Ks, dofs, k=6, near=None):
     moves most.
     """
     lam, V = _near_null(Ks, k) if near is None else near
-    null = V[:, lam < 1e-9] if np.any(lam < 1e-9) else V[:, :1]
+    zero = lam < 10 * MECHANISM_RELATIVE * _norm(Ks)
+    null = V[:, zero] if np.any(zero) else V[:, :1]
     comp = np.asarray(dofs) % 6
     share = np.bincount(comp, weights=(null**2).sum(axis=1), minlength=6)
     share /= share.sum()
@@ -383,5 +445,5 @@ def assemble(structure: Structure, mass_kind: str = "lumped", check: bool = True
     Kr = ((Kr + Kr.T) * 0.5).tocsr()
     Mr = ((Mr + Mr.T) * 0.5).tocsr()
     if check:
-        check_mechanism(Kr, structure, dofs)
+        check_mechanism(Kr, structure, dofs, T=T)
     return AssembledSystem(structure, Kr, Mr, T, mass_kind, dofs)
