@@ -141,9 +141,15 @@ def _worker(family, label, repeats, quick, extras):
     # the default critical point: certified (the extra natural modes up to 4 x f_T1 and
     # the K-search over every branch of them), single run on a fresh problem
     if r["n_dofs"] <= CERTIFY_MAX:
+        # the same call without the certificate, on a fresh problem too (the ratio's
+        # denominator: the certified run differs from it only by certify=True)
+        r["t_fo_crit_fresh"], _ = median_time(
+            lambda: fo.run(problem_with(modes), critical_only=True, certify=False), reps)
         t = time.perf_counter()
         dc = fo.run(problem_with(modes), critical_only=True)
         r["t_fo_crit_certified"] = time.perf_counter() - t
+        r["ratio_certified"] = r["t_fo_crit_certified"] / r["t_fo_crit_fresh"]
+        r["certificate_searched"] = int(dc.attrs.get("certificate_searched_modes", 0))
         r["certificate"] = dc.attrs.get("certificate_status", "")
         r["certificate_basis"] = dc.attrs.get("certificate_basis", "")
         r["U_certified"] = float(dc.critical_wind_speed)
@@ -279,6 +285,8 @@ COLUMNS = [  # key, header, format
     ("t_fo_sweep", "FO sweep (1 run) s", "{:.2f}"),
     ("sweep_fallbacks", "sweep fallbacks", "{:d}"),
     ("t_fo_crit_certified", "FO crit. + modes + certificate (default) s", "{:.2f}"),
+    ("ratio_certified", "certified / uncertified", "{:.2f}"),
+    ("certificate_searched", "certificate modes searched", "{:d}"),
     ("certificate", "certificate", "{}"),
     ("peak_rss_mb", "peak RSS MB", "{:.0f}"),
 ]

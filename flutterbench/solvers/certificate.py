@@ -25,12 +25,15 @@ attributes say what was checked (basis, speeds) and the outcome.
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ..band import CERTIFICATE_FACTOR, flutter_band
-from .frequency.ksearch import k_grid, ksearch_onsets, track_branches
+from .certificate_basis import (SetAside, enlarged_modes, kept_violations, partition,
+                                set_aside, submodel)
+from .frequency.ksearch import (Branch, branch_dip_onset, branch_onset_state, k_grid,
+                               ksearch_onsets, track_branches)
 from .frequency.modal import ModalBasis
 
 log = logging.getLogger(__name__)
@@ -41,6 +44,8 @@ MARGIN = 0.01
 ENLARGE = 1.5
 #: K grid of the certificate's K-search
 N_K = 100
+#: rounds of moving set-aside modes back into the search before searching every mode
+ROUNDS = 3
 
 
 @dataclass(frozen=True)
@@ -74,6 +79,9 @@ class Certificate:
     candidates: list
     status: str = "passed"
     outcome: str = ""
+    #: the partition of the basis (kept, set aside; :mod:`.certificate_basis`)
+    part: SetAside = None
+    aside_text: str = "none"
 
     @property
     def lowest(self):
@@ -101,7 +109,7 @@ class Certificate:
                         f"estimate), below this result; not adopted: {why}")
 
 
-def modal_candidates(problem, wind_speeds, natural, starts=None, n_k=N_K):
+def modal_candidates(problem, wind_speeds, natural, starts=None, n_k=N_K, indices=None):
     """Predicted onsets of the branches of a modal basis within the speeds.
 
     Parameters
@@ -112,22 +120,66 @@ def modal_candidates(problem, wind_speeds, natural, starts=None, n_k=N_K):
     natural : Modes
         The natural modes of the basis.
     starts : sequence of int, optional
-        0-based modes whose branches are followed (default: all).
+        0-based modes whose branches are followed (default: all of the basis).
+    n_k : int
+        Points of the K grid.
+    indices : sequence of int, optional
+        0-based natural modes of the basis (default: all of ``natural``).
 
     Returns
     -------
     list of Candidate, lowest speed first
     """
+    return _search(problem, wind_speeds, natural, starts, n_k, indices)[0]
+
+
+def _search(problem, wind_speeds, natural, starts=None, n_k=N_K, indices=None, K=None,
+            lowest=False, full=None):
+    """:func:`modal_candidates`, the model and branches it searched, and the
+    positions of the branches with an onset (``lowest``: only the lowest onset
+    is sure to be among them, :func:`_lowest_onsets`).  ``full``: the
+    reduced model of all of ``natural``, if built already."""
     U = np.asarray(wind_speeds, float)
-    basis = ModalBasis(problem, natural=natural)
-    model = basis.reduced_model()
-    starts = list(range(natural.n_modes)) if starts is None else list(starts)
-    branches = track_branches(model, k_grid(model, U, n_k), starts)
+    idx = list(range(natural.n_modes)) if indices is None else [int(i) for i in indices]
+    if full is None:
+        model = ModalBasis(problem, indices=idx, natural=natural).reduced_model()
+    else:
+        model = full if len(idx) == natural.n_modes else submodel(full, idx)
+    Phi = natural.shapes[:, idx]
+    pos = {j: k for k, j in enumerate(idx)}
+    starts = list(idx) if starts is None else list(starts)
+    branches = track_branches(model, k_grid(model, U, n_k) if K is None else K,
+                              [pos[j] for j in starts])
     # one candidate per branch: its lowest onset (dips refined)
+    onsets = ksearch_onsets(model, branches, U) if not lowest else _lowest_onsets(
+        model, branches, U)
     out = [Candidate(float(Uc), float(wc), starts[c] + 1, natural.labels[starts[c]],
-                     basis.physical(q), q)
-           for c, (Uc, wc, q) in ksearch_onsets(model, branches, U).items()]
+                     Phi @ q, q)
+           for c, (Uc, wc, q) in onsets.items()]
     out.sort(key=lambda c: c.U)
+    return out, model, branches, set(onsets)
+
+
+def _lowest_onsets(model, branches, U):
+    """:func:`.frequency.ksearch.ksearch_onsets` for the certificate, which
+    needs the lowest onset only: every branch's crossing of the grid first,
+    then the dips of the damping only where they can be lower than the
+    lowest onset so far (a stop at the first onset below the answer)."""
+    out = {}
+
+    def keep(c, hit):
+        if hit is None:
+            return
+        Kc, wc, q = hit
+        Uc = model.width * wc.real / Kc
+        if U[0] <= Uc <= U[-1] and wc.real > 0 and (c not in out or Uc < out[c][0]):
+            out[c] = (Uc, wc.real, q)
+
+    for c, br in enumerate(branches):
+        keep(c, branch_onset_state(model, br))
+    for c, br in enumerate(branches):
+        best = min((v[0] for v in out.values()), default=np.inf)
+        keep(c, branch_dip_onset(model, br, below=best))
     return out
 
 
@@ -149,27 +201,38 @@ def certificate_modes(problem, n_used):
     else:
         f_cut = 0.0
         rule = f"the lowest {at_least} natural modes (no torsional deck mode found)"
-    modes = problem.extended_modes(f_cut, at_least)
+    modes, how = enlarged_modes(problem, f_cut, at_least)
+    log.debug("certificate basis: %d natural modes (%s)", modes.n_modes, how)
     return modes, f"{modes.n_modes} {rule}"
 
 
 def certify(problem, wind_speeds, critical, n_used) -> Certificate:
     """Check that no branch of the enlarged basis flutters below ``critical``.
 
-    The branches' onsets are computed once per problem, basis and speed
-    range (cached on the problem: solvers run on one problem share them)."""
+    The modes that provably cannot flutter below the top of the range, and
+    cannot move a kept branch onto the real axis, are set aside
+    (:mod:`.certificate_basis`); the K-search runs over the others.  The
+    branches' onsets are computed once per
+    problem, basis and speed range (cached on the problem: solvers run on
+    one problem share them)."""
     U = np.asarray(wind_speeds, float)
     answer = critical.wind_speed if critical.status == "flutter" else float("nan")
     top = float(U[-1])
     if np.isfinite(answer):
         top = max(top, (1 + MARGIN) * answer)
     modes, rule = certificate_modes(problem, n_used)
-    key = ("certificate", modes.n_modes, float(modes.frequencies[-1]), top)
+    key = ("certificate", modes.n_modes,
+           float(modes.frequencies[-1]), top)
     if key not in problem._cache:
-        problem._cache[key] = modal_candidates(problem, [0.0, top], modes)
+        problem._cache[key] = _search_basis(problem, top, modes)
+    found, part = problem._cache[key]
     hi = (1 + MARGIN) * answer if np.isfinite(answer) else top
-    cands = [c for c in problem._cache[key] if c.U <= hi]
-    cert = Certificate(rule, modes.n_modes, (0.0, hi), answer, cands)
+    cands = [c for c in found if c.U <= hi]
+    basis = rule
+    if part.aside:
+        basis += f"; {len(part.kept)} searched, {len(part.aside)} set aside"
+    cert = Certificate(basis, modes.n_modes, (0.0, hi), answer, cands, part=part,
+                       aside_text=part.describe(modes.labels))
     low = cert.lowest
     if cert.lowest_below is not None:
         cert.status = "lower flutter found"
@@ -180,8 +243,57 @@ def certify(problem, wind_speeds, critical, n_used) -> Certificate:
     else:
         cert.outcome = ("passed: no branch of the basis becomes unstable between 0 and "
                         f"{hi:.6g} m/s")
-    log.info("certificate (%s): %s", rule, cert.outcome)
+    log.info("certificate (%s): %s", basis, cert.outcome)
     return cert
+
+
+def _search_basis(problem, top, modes):
+    """Candidates of the certificate basis up to ``top`` (m/s), lowest first,
+    and the partition searched (:class:`.certificate_basis.SetAside`).
+
+    The modes that cannot flutter are set aside; if the kept branches show
+    that some of them could move a kept branch onto the real axis
+    (:func:`.certificate_basis.kept_violations`), those are searched too (at
+    most :data:`ROUNDS` times, then every mode)."""
+    speeds = [0.0, top]
+    full = ModalBasis(problem, natural=modes).reduced_model()
+    K = k_grid(full, speeds, N_K)
+    part, A = set_aside(full, modes, K, top)
+    part = prescreen(problem, modes, full, A, K, part, top)
+    for _ in range(ROUNDS):
+        if not part.aside:
+            break
+        found, model, branches, _ = _search(problem, speeds, modes, indices=part.kept, K=K,
+                                            lowest=True, full=full)
+        blame, ratio = kept_violations(full, A, K, part, model, branches, top)
+        if not blame:
+            return found, replace(part, ratio=ratio)
+        log.info("certificate: %d set-aside modes could move a kept branch (largest share "
+                 "%.3g): searched too", len(blame), blame[0][1])
+        part = partition(modes, range(modes.n_modes),
+                         set(part.aside) - {j for j, _ in blame})
+    n = modes.n_modes
+    return (_search(problem, speeds, modes, K=K, lowest=True, full=full)[0],
+            SetAside(tuple(range(n)), (), 0.0, 0.0))
+
+
+def prescreen(problem, modes, full, A, K, part, top):
+    """The partition after moving back the set-aside modes that
+    :func:`.certificate_basis.kept_violations` blames on the kept modes'
+    natural frequencies at every K (a cheap stand-in for their branches, so
+    that the search itself rarely needs a second round)."""
+    for _ in range(ROUNDS):
+        if not part.aside:
+            return part
+        model = submodel(full, part.kept)
+        w = np.sqrt(np.diag(model.Kg) / np.diag(model.Mg))
+        stand_in = [Branch(np.asarray(K), np.full(len(K), wk + 0j), None, k)
+                    for k, wk in enumerate(w)]
+        blame, _ = kept_violations(full, A, K, part, model, stand_in, top)
+        if not blame:
+            return part
+        part = partition(modes, range(modes.n_modes), set(part.aside) - {j for j, _ in blame})
+    return part
 
 
 def attributes(cert) -> dict:
@@ -194,4 +306,7 @@ def attributes(cert) -> dict:
             "over every branch, dips of the damping refined",
             "certificate_speed_range": f"{cert.speed_range[0]:g} to {cert.speed_range[1]:.6g} m/s",
             "certificate_lowest_wind_speed": low.U if low else float("nan"),
-            "certificate_lowest_mode": low.mode if low else 0}
+            "certificate_lowest_mode": low.mode if low else 0,
+            "certificate_set_aside": cert.aside_text,
+            "certificate_searched_modes": len(cert.part.kept) if cert.part else cert.n_modes,
+            "certificate_coupling_ratio": cert.part.ratio if cert.part else 0.0}

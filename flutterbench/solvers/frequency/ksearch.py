@@ -743,17 +743,22 @@ def ksearch_sweep(model: ReducedModel, wind_speeds, n_k=300, table=True):
     return lam, vecs, {c: (Uc, wc) for c, (Uc, wc, _) in onsets.items()}
 
 
-def branch_dip_onset(model: ReducedModel, br: Branch, tol=1e-9, xtol=1e-4):
+def branch_dip_onset(model: ReducedModel, br: Branch, tol=1e-9, xtol=1e-4, below=np.inf):
     """Onset hidden between K grid points: where the branch's damping ratio
     ``Im(w) / |w|`` has a dip towards zero, minimise it by golden section in K
     and, if it goes negative, return the onset (K, w, q) as
-    :func:`branch_onset_state` does; None otherwise."""
+    :func:`branch_onset_state` does; None otherwise.  Dips whose speeds
+    ``B Re(w) / K`` are all above ``below`` (m/s; with 10 % for the change of
+    ``Re w`` across the dip) are not searched."""
     w = br.w
     z = w.imag / np.maximum(np.abs(w), 1e-300)
     neg = np.flatnonzero(z < -tol)
     end = neg[0] if len(neg) else len(z)        # dips after the first crossing do not matter
     for i in range(1, min(end, len(z) - 1)):
         if not (0 < z[i] and is_dip(z, i)):
+            continue
+        if np.isfinite(below) and \
+                0.9 * model.width * np.min(w[i - 1:i + 2].real) / br.K[i - 1] > below:
             continue
         ref_v, ref_w = br.Q[i - 1], br.w[i - 1]
         hi, lo = br.K[i - 1], br.K[i + 1]          # descending K: hi is the stable end

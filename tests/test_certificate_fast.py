@@ -1,0 +1,157 @@
+"""The cheap certificate (issue 23 item 3): the enlarged basis built in one
+sparse eigen-solve, and the modes it sets aside (:mod:`flutterbench.solvers.certificate_basis`).
+
+References: the natural modes of the growing-batch solve
+(:func:`flutterbench.band.modes_up_to`); the K-search over every mode of a
+basis (nothing set aside); the closed-form onset of a planted galloping-like
+instability of a weakly coupled mode.
+
+The weak modes are exact: case 1's modal model plus a mode whose deck motion
+is ``eps`` times a combination ``u`` of the deck modes (the rest of its
+motion off the deck, where no self-excited force acts), so its aeroelastic
+coupling is ``eps u^T A`` and its own term ``eps^2 u^T A u``.  A planted
+lower flutter adds to it a negative aerodynamic damping of its own (a
+quasi-steady ``Cae = g U / B`` per unit modal mass, as a cable galloping),
+which puts the mode's onset at ``U_w = B d_w / g`` (``d_w = 2 zeta_w w_w``,
+its structural damping) whatever ``eps`` is.
+"""
+import warnings
+
+import numpy as np
+import pytest
+
+from flutterbench import solve
+from flutterbench.band import modes_up_to
+from flutterbench.cases import build_problem, get_case
+from flutterbench.solvers import certificate as C
+from flutterbench.solvers import certificate_basis as cb
+from flutterbench.solvers.frequency.ksearch import k_grid
+from flutterbench.solvers.frequency.modal import ModalBasis
+from flutterbench.solvers.frequency.ksearch import ReducedModel, ksearch_onsets, track_branches
+
+@pytest.fixture(scope="module")
+def damped_humen():
+    return build_problem("humen", damping_ratio=0.005)
+
+
+def test_mode_count_matches_the_natural_modes(damped_humen):
+    p = damped_humen
+    ref = modes_up_to(p.system, 1.2, 1)
+    f = ref.frequencies
+    assert cb.count_modes_below(p.system, 1.2) == ref.n_modes
+    # between two modes: the count is the number below
+    mid = 0.5 * (f[9] + f[10])
+    assert cb.count_modes_below(p.system, mid) == 10
+
+
+def test_enlarged_basis_in_one_solve_is_that_of_the_growing_batches(damped_humen):
+    p = build_problem("humen", damping_ratio=0.005)     # a fresh cache
+    f_cut = C.CERTIFICATE_FACTOR * p.torsion_frequency
+    modes, how = cb.enlarged_modes(p, f_cut, 20)
+    assert how.startswith("one solve")
+    ref = modes_up_to(p.system, f_cut, 20)
+    assert modes.n_modes == ref.n_modes
+    np.testing.assert_allclose(modes.frequencies, ref.frequencies, rtol=1e-10)
+    # the same shapes up to sign (the cable pairs of equal frequency span the same plane)
+    G = np.abs(ref.shapes.T @ (p.system.M @ modes.shapes))
+    np.testing.assert_allclose(np.linalg.svd(G, compute_uv=False), 1.0, atol=1e-8)
+
+
+def test_undamped_modes_are_never_set_aside():
+    """Without structural damping no bound holds: nothing is set aside."""
+    p = build_problem("humen")
+    modes, _ = C.certificate_modes(p, p.modes.n_modes)
+    full = ModalBasis(p, natural=modes).reduced_model()
+    ok, _ = cb.excluded(full, k_grid(full, [0.0, 100.0], C.N_K), 100.0)
+    assert not ok.any()
+
+
+@pytest.fixture(scope="module")
+def deck_model():
+    p = build_problem("case1", damping_ratio=0.005)
+    return ModalBasis(p).reduced_model()
+
+
+def with_weak_mode(base, eps, u, f_w, g=0.0):
+    """``base`` plus a weak mode (see the module docstring), frequency f_w (Hz)."""
+    n = base.Mg.shape[0]
+    S = np.hstack([np.eye(n), eps * np.asarray(u, float)[:, None]])
+    w2 = np.append(np.diag(base.Kg) / np.diag(base.Mg), (2 * np.pi * f_w) ** 2)
+
+    def aero(K):
+        Ks, Cs = base.aero(K)
+        Ks, Cs = S.T @ Ks @ S, S.T @ Cs @ S
+        Cs[-1, -1] += g / K                     # Cae = w Cs = g U / B: quasi-steady
+        return Ks, Cs
+
+    return ReducedModel(Mg=np.eye(n + 1), Kg=np.diag(w2), aero=aero, width=base.width,
+                        alpha=base.alpha, beta=base.beta, modified=base.modified)
+
+
+def lowest(model, top, idx=None):
+    """Lowest onset (U, branch's starting mode, 0-based) of a model's K-search over ``idx``."""
+    idx = list(range(model.Mg.shape[0])) if idx is None else list(idx)
+    sub = model if len(idx) == model.Mg.shape[0] else cb.submodel(model, idx)
+    K = k_grid(model, [0.0, top], C.N_K)
+    br = track_branches(sub, K, range(len(idx)))
+    ons = ksearch_onsets(sub, br, [0.0, top])
+    if not ons:
+        return np.inf, None, K, sub, br
+    c = min(ons, key=lambda k: ons[k][0])
+    return ons[c][0], idx[br[c].mode], K, sub, br
+
+
+TOP = 200.0
+
+
+def test_a_planted_galloping_weak_mode_is_kept_and_caught(deck_model):
+    """A weakly coupled mode (eps = 1e-3) with a negative aerodynamic damping
+    of its own flutters at 70 % of the deck's coupled flutter: the bound does
+    not set it aside, and the search over the kept modes finds it where the
+    closed form and the search over every mode put it."""
+    U_c = lowest(deck_model, TOP)[0]
+    assert 130.0 < U_c < 150.0                       # case 1's coupled flutter
+    f_w, u = 0.45, np.r_[1.0, 0.5, 0.0, 0.3, np.zeros(deck_model.Mg.shape[0] - 4)]
+    base = with_weak_mode(deck_model, 1e-3, u, f_w)
+    w_w = 2 * np.pi * f_w
+    U_w = 0.7 * U_c
+    g = base.width * (base.alpha + base.beta * w_w**2) / U_w
+    model = with_weak_mode(deck_model, 1e-3, u, f_w, g=g)
+    weak = model.Mg.shape[0] - 1
+    K = k_grid(model, [0.0, TOP], C.N_K)
+    assert cb.excluded(base, K, TOP)[0][weak]          # unplanted: it may be set aside
+    ok, A = cb.excluded(model, K, TOP)
+    assert not ok[weak]                                  # planted: kept
+    U_all, mode_all = lowest(model, TOP)[:2]
+    assert mode_all == weak
+    np.testing.assert_allclose(U_all, U_w, rtol=2e-3)    # the closed form (eps^2 terms aside)
+    kept = [j for j in range(model.Mg.shape[0]) if not ok[j]]
+    U_kept, mode_kept = lowest(model, TOP, kept)[:2]
+    assert mode_kept == weak
+    np.testing.assert_allclose(U_kept, U_all, rtol=1e-6)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_set_aside_modes_change_no_onset(deck_model, seed):
+    """Random weak modes (coupling 1e-4 to 3e-2, frequencies across the
+    band): whenever the bound sets one aside and the kept branches show no
+    violation, the search over the kept modes has the lowest onset of the
+    search over every mode, and the weak mode's own branch has no onset
+    below the top of the range."""
+    rng = np.random.default_rng(seed)
+    n = deck_model.Mg.shape[0]
+    eps = 10 ** rng.uniform(-4, -1.5)
+    model = with_weak_mode(deck_model, eps, rng.standard_normal(n), rng.uniform(0.1, 1.5))
+    weak = n
+    U_all, _, K, full_sub, full_br = lowest(model, TOP)
+    ok, A = cb.excluded(model, K, TOP)
+    if not ok[weak]:
+        pytest.skip(f"eps = {eps:.2g}: the bound keeps the weak mode")
+    ons = ksearch_onsets(full_sub, full_br, [0.0, TOP])
+    assert weak not in ons or ons[weak][0] > TOP         # its branch never becomes unstable
+    part = cb.SetAside(tuple(range(n)), (weak,), 0.0, 0.0)
+    U_kept, _, _, sub, br = lowest(model, TOP, part.kept)
+    blame, ratio = cb.kept_violations(model, A, K, part, sub, br, TOP)
+    if blame:
+        pytest.skip(f"eps = {eps:.2g}: the kept branches would search it ({ratio:.2g})")
+    np.testing.assert_allclose(U_kept, U_all, rtol=1e-4)
