@@ -131,27 +131,30 @@ def test_a_planted_galloping_weak_mode_is_kept_and_caught(deck_model):
     np.testing.assert_allclose(U_kept, U_all, rtol=1e-6)
 
 
-@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("seed", range(8))
 def test_set_aside_modes_change_no_onset(deck_model, seed):
-    """Random weak modes (coupling 1e-4 to 3e-2, frequencies across the
-    band): whenever the bound sets one aside and the kept branches show no
-    violation, the search over the kept modes has the lowest onset of the
-    search over every mode, and the weak mode's own branch has no onset
-    below the top of the range."""
+    """Random weak modes (coupling 1e-5 to 2e-3, frequencies across the band,
+    a planted galloping of their own from none to an onset at a third of the
+    deck's flutter speed): a mode the bound sets aside never has an onset
+    below the top of the range in the search over every mode, and when the
+    kept branches show no violation the search over the kept modes has the
+    lowest onset of the search over every mode."""
     rng = np.random.default_rng(seed)
     n = deck_model.Mg.shape[0]
-    eps = 10 ** rng.uniform(-4, -1.5)
-    model = with_weak_mode(deck_model, eps, rng.standard_normal(n), rng.uniform(0.1, 1.5))
+    eps, f_w = 10 ** rng.uniform(-5, -2.7), rng.uniform(0.1, 1.5)
+    w_w = 2 * np.pi * f_w
+    d_w = deck_model.alpha + deck_model.beta * w_w**2
+    g = rng.uniform(0.0, 1.0) * deck_model.width * d_w / 45.0   # onset at 45 m/s and above
+    model = with_weak_mode(deck_model, eps, rng.standard_normal(n), f_w, g=g)
     weak = n
     U_all, _, K, full_sub, full_br = lowest(model, TOP)
     ok, A = cb.excluded(model, K, TOP)
-    if not ok[weak]:
-        pytest.skip(f"eps = {eps:.2g}: the bound keeps the weak mode")
     ons = ksearch_onsets(full_sub, full_br, [0.0, TOP])
-    assert weak not in ons or ons[weak][0] > TOP         # its branch never becomes unstable
+    if not ok[weak]:
+        return                                            # searched: nothing to show
+    assert weak not in ons                                # its branch never becomes unstable
     part = cb.SetAside(tuple(range(n)), (weak,), 0.0, 0.0)
     U_kept, _, _, sub, br = lowest(model, TOP, part.kept)
     blame, ratio = cb.kept_violations(model, A, K, part, sub, br, TOP)
-    if blame:
-        pytest.skip(f"eps = {eps:.2g}: the kept branches would search it ({ratio:.2g})")
-    np.testing.assert_allclose(U_kept, U_all, rtol=1e-4)
+    if not blame:
+        np.testing.assert_allclose(U_kept, U_all, rtol=1e-6)
