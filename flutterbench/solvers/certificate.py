@@ -287,8 +287,10 @@ def prescreen(problem, modes, full, A, K, part, top):
             return part
         model = submodel(full, part.kept)
         w = np.sqrt(np.diag(model.Kg) / np.diag(model.Mg))
-        stand_in = [Branch(np.asarray(K), np.full(len(K), wk + 0j), None, k)
-                    for k, wk in enumerate(w)]
+        d = (model.alpha * np.diag(model.Mg) + model.beta * np.diag(model.Kg)) / np.diag(model.Mg)
+        # still-air eigenvalues w + i d / 2 (damping ratio d / 2w) as the stand-ins
+        stand_in = [Branch(np.asarray(K), np.full(len(K), wk + 0.5j * dk), None, k)
+                    for k, (wk, dk) in enumerate(zip(w, d))]
         blame, _ = kept_violations(full, A, K, part, model, stand_in, top)
         if not blame:
             return part

@@ -35,16 +35,20 @@ through the coupling.  The coefficients are taken on the certificate's K
 grid, each the largest of a grid point and its neighbours with an
 :data:`ALLOWANCE` for their variation between grid points.
 
-The set-aside modes act on the kept branches through (ii) only: to first
-order a kept eigenvalue moves by ``eps_A / |y^H P' x| ~ w gamma / 2``, a
-change of damping ratio of at most ``gamma / 2`` with ``gamma = max_K sum_{j
-in B} ||(Ks + i Cs)_Aj||`` (dimensionless in mass-normalised modes).  Modes
-are set aside, least coupled first, while ``gamma / 2`` stays below
-:data:`SHIFT_TOL`; a kept branch whose damping ratio comes within
-``gamma`` of zero without crossing it makes the certificate carry every mode
-(:func:`..certificate.certify`).  What was set aside, and the bound, are
-recorded in the result (``certificate_set_aside``,
-``certificate_coupling_bound``).
+The set-aside modes act on the kept branches through (ii) only, and at
+second order: eliminating B (its block is diagonally dominant where (i) is
+excluded), a real eigenvalue needs ``sigma_min(P_AA(w)) <= eps_2(w)``, the
+norm bound of the Schur complement ``P_AB P_BB^-1 P_BA``
+(:func:`kept_violations`).  A set-aside mode near resonance with a kept
+branch (``|p_jj(w)|`` small) makes ``eps_2`` large.  The certificate checks
+it first on stand-ins (the kept modes' still-air eigenvalues at every K of
+the grid: :func:`..certificate.prescreen`), then on the kept branches the
+K-search found, at every grid point below the top of the range; the modes
+that carry a violation are searched too (at most ``ROUNDS`` times, then
+every mode).  What was set aside, and the largest ratio ``eps_2 /
+sigma_min``, are recorded in the result (``certificate_set_aside``,
+``certificate_searched_modes``, ``certificate_coupling_ratio``).  Without
+structural damping nothing is set aside: no bound holds.
 """
 from __future__ import annotations
 
@@ -62,9 +66,9 @@ log = logging.getLogger(__name__)
 
 #: allowance on the coupling coefficients for their variation between K grid points
 ALLOWANCE = 0.25
-#: largest first-order change of a kept branch's damping ratio through the
-#: set-aside modes (gamma / 2)
-SHIFT_TOL = 1e-4
+#: a kept-branch point whose eps_2 is below this fraction of the first-order
+#: estimate 2 |w| |Im w| of sigma_min(P_AA) passes without computing it
+SCREEN = 0.05
 #: relative gap to a known frequency within which a count is not trusted
 COUNT_GAP = 1e-9
 
@@ -286,7 +290,9 @@ def kept_violations(model, A, K_grid, part, kept_model, branches, top):
     real eigenvalue there needs ``sigma_min(P_AA(w)) <= eps_2``; a point with
     ``eps_2`` above half of ``1 / ||P_AA(w)^-1||_F`` (a lower bound of
     ``sigma_min``) counts as violated (a margin for the variation between
-    grid points).
+    grid points).  Points where ``eps_2`` is below :data:`SCREEN` times the
+    first-order estimate ``2 |w| |Im w_A|`` of ``sigma_min`` pass without
+    the inverse (a screen, not a bound).
 
     Parameters
     ----------
@@ -327,13 +333,14 @@ def kept_violations(model, A, K_grid, part, kept_model, branches, top):
                 continue
             if model.width * wt.real / Kt > top:
                 continue
-            pairs.setdefault(g, []).append(wt.real)
+            pairs.setdefault(g, []).append(complex(wt))
     beta = float(model.beta)
     mod = bool(model.modified) and beta != 0.0
     dB = np.diag(model.Mg)[aside], np.diag(model.Kg)[aside]
     blame, ratio = {}, 0.0
     for g, ws in pairs.items():
-        w = np.asarray(ws)[:, None]                                  # (p, 1)
+        wc = np.asarray(ws)
+        w = wc.real[:, None]                                         # (p, 1)
         Ag = A[g]
         f = w**2 * (1 + beta * w if mod else 1.0)                    # coupling scale (p, 1)
         ABB = np.abs(Ag[np.ix_(aside, aside)])
@@ -350,15 +357,21 @@ def kept_violations(model, A, K_grid, part, kept_model, branches, top):
         rho = np.max(nrm_jA / np.where(mu > 0, mu, np.inf), axis=1, keepdims=True)
         terms = nrm_Aj * (nrm_jA + rB * rho) / apjj                  # (p, b)
         eps2 = terms.sum(axis=1)
-        C = kept_model.coefficients(float(K_grid[g]))
-        P = sum((w[:, 0] ** p)[:, None, None] * np.asarray(Cp)[None] for p, Cp in enumerate(C))
-        # a lower bound of sigma_min: 1 / ||P^-1||_F (one batched inverse, no SVD)
-        try:
-            smin = 1.0 / np.linalg.norm(np.linalg.inv(P), axis=(1, 2))
-        except np.linalg.LinAlgError:
-            smin = np.array([1.0 / np.linalg.norm(np.linalg.pinv(Pk)) for Pk in P])
+        # sigma_min of P_AA(w) is about 2 |w| |Im w_A| (first order): where eps_2 is
+        # below SCREEN of that, the point passes without the inverse below
+        smin = np.full(len(w), np.inf)
+        need = bad_mu | (eps2 >= SCREEN * 2 * np.abs(wc) * np.abs(wc.imag))
+        if need.any():
+            C = kept_model.coefficients(float(K_grid[g]))
+            wn = w[need, 0]
+            P = sum((wn ** p)[:, None, None] * np.asarray(Cp)[None] for p, Cp in enumerate(C))
+            # a lower bound of sigma_min: 1 / ||P^-1||_F (one batched inverse, no SVD)
+            try:
+                smin[need] = 1.0 / np.linalg.norm(np.linalg.inv(P), axis=(1, 2))
+            except np.linalg.LinAlgError:
+                smin[need] = [1.0 / np.linalg.norm(np.linalg.pinv(Pk)) for Pk in P]
         viol = bad_mu | (eps2 >= 0.5 * smin)
-        ok = ~bad_mu
+        ok = ~bad_mu & need
         if ok.any():
             ratio = max(ratio, float(np.max(eps2[ok] / np.maximum(smin[ok], 1e-300))))
         for r in np.flatnonzero(viol):
