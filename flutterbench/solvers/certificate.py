@@ -162,9 +162,10 @@ def _search(problem, wind_speeds, natural, starts=None, n_k=N_K, indices=None, K
 
 def _lowest_onsets(model, branches, U):
     """:func:`.frequency.ksearch.ksearch_onsets` for the certificate, which
-    needs the lowest onset only: every branch's crossing of the grid first,
-    then the dips of the damping only where they can be lower than the
-    lowest onset so far (a stop at the first onset below the answer)."""
+    needs the lowest onset only: the branches' crossings of the grid from
+    the lowest, then the dips of the damping, each solved only where it can
+    be lower than the lowest onset so far and the top of the range (a stop
+    at the first onset below the answer)."""
     out = {}
 
     def keep(c, hit):
@@ -175,11 +176,20 @@ def _lowest_onsets(model, branches, U):
         if U[0] <= Uc <= U[-1] and wc.real > 0 and (c not in out or Uc < out[c][0]):
             out[c] = (Uc, wc.real, q)
 
+    def best():
+        return min([v[0] for v in out.values()] + [U[-1]])
+
+    def first_crossing_speed(br):
+        """Speed of the grid point before a branch's first crossing (inf: none)."""
+        im = br.w.imag
+        hit = np.flatnonzero((im[:-1] > 0) & (im[1:] < 0))
+        return model.width * br.w[hit[0]].real / br.K[hit[0]] if len(hit) else np.inf
+
+    # the lowest crossings first: those above the lowest onset so far are not solved
+    for c in sorted(range(len(branches)), key=lambda k: first_crossing_speed(branches[k])):
+        keep(c, branch_onset_state(model, branches[c], below=best()))
     for c, br in enumerate(branches):
-        keep(c, branch_onset_state(model, br))
-    for c, br in enumerate(branches):
-        best = min((v[0] for v in out.values()), default=np.inf)
-        keep(c, branch_dip_onset(model, br, below=best))
+        keep(c, branch_dip_onset(model, br, below=best()))
     return out
 
 

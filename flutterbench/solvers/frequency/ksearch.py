@@ -375,10 +375,13 @@ def _root(model, K_lo, K_hi, ref_v, ref_w, value, xtol):
 JUMP_CORRELATION = 0.5
 
 
-def branch_onset_state(model: ReducedModel, br: Branch, xtol=1e-12, tol=1e-9):
+def branch_onset_state(model: ReducedModel, br: Branch, xtol=1e-12, tol=1e-9, below=np.inf):
     """First K where Im(w) of a branch goes from > 0 to < -tol |w|, and the
     eigenpair there: (K, w, q) or None.  Neutral branches (Im w = 0 to
     round-off, e.g. lateral modes without lateral aerodynamics) never count.
+    A crossing whose grid speeds ``B Re(w) / K`` are both above ``below``
+    (m/s, with 10 % for the change of ``Re w`` across the step) is not solved
+    (None).
 
     The crossing between the two grid points that bracket it is solved by
     Newton's method on ``P(w; K) q = 0`` with w real (:func:`_onset_newton`,
@@ -389,6 +392,9 @@ def branch_onset_state(model: ReducedModel, br: Branch, xtol=1e-12, tol=1e-9):
         if im[i] > 0 and im[i + 1] < -tol * abs(br.w[i + 1]):
             if correlation(br.Q[i], br.Q[i + 1]) < JUMP_CORRELATION:
                 continue       # the branch jumped onto another one here: not an onset
+            if np.isfinite(below) and \
+                    0.9 * model.width * min(br.w[i].real, br.w[i + 1].real) / br.K[i] > below:
+                return None
             hit = _onset_newton(model, br, i)
             if hit is None:
                 hit = _root(model, br.K[i + 1], br.K[i], br.Q[i], br.w[i],
