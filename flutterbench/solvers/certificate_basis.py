@@ -59,6 +59,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from ..band import available_modes, truncate
 from ..structure import AssembledSystem, Modes, natural_modes
 from ..structure.imported import MatrixSystem
 
@@ -102,6 +103,14 @@ def count_modes_below(system, f_hz: float):
     return int(np.count_nonzero(d < 0))
 
 
+def pick_modes(m: Modes, idx) -> Modes:
+    """Some of a set of natural modes (0-based ``idx``, in order)."""
+    idx = np.asarray(idx, int)
+    return Modes(m.system, m.omega[idx], m.shapes[:, idx], tuple(m.labels[i] for i in idx),
+                 np.asarray(m.energy_share)[idx], np.asarray(m.deck_fraction)[idx],
+                 np.asarray(m.symmetry)[idx])
+
+
 def join_modes(a: Modes, b: Modes) -> Modes:
     """Two sets of natural modes of one system as one (a first)."""
     return Modes(a.system, np.concatenate([a.omega, b.omega]),
@@ -135,18 +144,29 @@ def enlarged_modes(problem, f_cut: float, at_least: int):
         n = max(total, int(at_least))
         have = own.n_modes
         below = count_modes_below(system, own.frequencies[-1] * (1 + COUNT_GAP))
-        if below == have and total > have and n == total:
+        room = available_modes(system) - 2       # the solves below ask for up to 2 more
+        if below == have and total > have and n == total and n <= room:
             # the problem's modes are the lowest `have`: only the interval beyond them
+            # two more than the count: a count too low shows as more modes inside
             lo, hi = own.omega[-1] ** 2 * (1 + COUNT_GAP) ** 2, (2 * np.pi * f_cut) ** 2
-            extra = natural_modes(system, n - have, sigma=0.5 * (lo + hi))
+            k = n - have
+            extra = natural_modes(system, k + 2, sigma=0.5 * (lo + hi))
             w2 = extra.omega ** 2
-            if extra.n_modes == n - have and w2.min() > lo and w2.max() <= hi * (1 + 1e-9):
-                modes, how = join_modes(own, extra), f"one solve of {n - have} modes"
-        if modes is None:
-            modes = natural_modes(system, n)
+            inside = (w2 > lo) & (w2 <= hi * (1 + 1e-12))
+            if np.count_nonzero(inside) == k:
+                modes = join_modes(own, pick_modes(extra, np.flatnonzero(inside)))
+                how = f"one solve of {k} modes"
+        if modes is None and n == total and n <= room:
+            # one more than the count: the next mode must be beyond the cut-off
+            modes = natural_modes(system, n + 1)
             how = f"one solve of {n} modes"
-            if n == total and modes.frequencies[-1] > f_cut * (1 + 1e-9):
+            f = modes.frequencies
+            if f[n - 1] > f_cut * (1 + 1e-9) or f[n] <= f_cut * (1 - 1e-9):
                 modes = None             # the count and the solve disagree
+            else:
+                modes = truncate(modes, n)
+        elif modes is None:
+            modes, how = natural_modes(system, n), f"one solve of {n} modes"
     if modes is None:
         modes, how = problem.extended_modes(f_cut, at_least), "growing batches"
     problem._cache[key] = modes
