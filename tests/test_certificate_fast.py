@@ -15,19 +15,16 @@ quasi-steady ``Cae = g U / B`` per unit modal mass, as a cable galloping),
 which puts the mode's onset at ``U_w = B d_w / g`` (``d_w = 2 zeta_w w_w``,
 its structural damping) whatever ``eps`` is.
 """
-import warnings
-
 import numpy as np
 import pytest
 
-from flutterbench import solve
 from flutterbench.band import modes_up_to
-from flutterbench.cases import build_problem, get_case
+from flutterbench.cases import build_problem
 from flutterbench.solvers import certificate as C
 from flutterbench.solvers import certificate_basis as cb
-from flutterbench.solvers.frequency.ksearch import k_grid
+from flutterbench.solvers.frequency.ksearch import (ReducedModel, k_grid, ksearch_onsets,
+                                                    track_branches)
 from flutterbench.solvers.frequency.modal import ModalBasis
-from flutterbench.solvers.frequency.ksearch import ReducedModel, ksearch_onsets, track_branches
 
 @pytest.fixture(scope="module")
 def damped_humen():
@@ -158,3 +155,22 @@ def test_set_aside_modes_change_no_onset(deck_model, seed):
     blame, ratio = cb.kept_violations(model, A, K, part, sub, br, TOP)
     if not blame:
         np.testing.assert_allclose(U_kept, U_all, rtol=1e-6)
+
+
+def test_set_aside_is_recorded_and_changes_no_answer(damped_humen):
+    """Damped humen with defaults: cable modes are set aside and recorded,
+    and the certificate's lowest onset is that of the K-search over every
+    mode of its basis."""
+    from flutterbench import solve
+    p = damped_humen
+    ds = solve(p, "full-order", critical_only=True)
+    n_basis = int(ds.attrs["certificate_basis"].split(" ")[0])
+    searched = int(ds.attrs["certificate_searched_modes"])
+    assert searched < n_basis
+    assert f"{n_basis - searched} set aside" in ds.attrs["certificate_basis"]
+    assert ds.attrs["certificate_set_aside"].startswith(f"{n_basis - searched} modes (")
+    modes, _ = C.certificate_modes(p, p.modes.n_modes)
+    ref = C.modal_candidates(p, [0.0, float(ds.critical_wind_speed) * (1 + C.MARGIN)], modes)
+    assert ds.attrs["certificate_status"] == "passed"
+    assert ds.attrs["certificate_lowest_mode"] == ref[0].mode
+    np.testing.assert_allclose(ds.attrs["certificate_lowest_wind_speed"], ref[0].U, rtol=1e-5)
