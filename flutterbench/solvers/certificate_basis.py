@@ -165,7 +165,7 @@ def enlarged_modes(problem, f_cut: float, at_least: int):
                 modes = None             # the count and the solve disagree
             else:
                 modes = truncate(modes, n)
-        elif modes is None:
+        elif modes is None and n <= room + 2:
             modes, how = natural_modes(system, n), f"one solve of {n} modes"
     if modes is None:
         modes, how = problem.extended_modes(f_cut, at_least), "growing batches"
