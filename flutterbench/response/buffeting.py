@@ -1,0 +1,298 @@
+"""The buffeting response of a problem: PSD, RMS, mean and peak displacements.
+
+:func:`buffeting` answers, at each wind speed below the flutter speed of the
+same basis, the response of the deck stations to the turbulence:
+
+1. the flutter speed of the basis (the flutter solver of the same name,
+   ``critical_only``): a speed at or above it is unstable, its response NaN
+   with a reason (no silent answer beyond the stability limit);
+2. the in-wind eigenvalues of the modal basis (p-k, :func:`.grid.in_wind_modes`)
+   place the frequency grid (:class:`.grid.FrequencyGrid`); the grid is
+   refined (nested levels) until the RMS of every component changes by at
+   most ``rtol`` (relative to the component's largest RMS over the stations)
+   from the previous level: that change is stored (``rms_grid_change``);
+3. at each frequency the station loads' low-rank factor Z
+   (:class:`.loads.StationLoads`), the response ``H Z``
+   (:mod:`.operator`) and the station PSD ``diag(T H Z (T H Z)^H)``;
+4. the PSD of every speed on the union of the speeds' grids (the stored
+   ``frequency``), the RMS its integral, the mean the static response to the
+   mean load and the peak ``mean + g RMS`` with Davenport's factor g over
+   ``duration``.
+
+The result is the Dataset of :mod:`.result`.
+"""
+from __future__ import annotations
+
+import logging
+import warnings
+
+import numpy as np
+import scipy.sparse.linalg as spla
+
+from ..solvers import get_solver
+from ..solvers.frequency.modal import ModalBasis
+from ..solvers.frequency.physical import PhysicalBasis
+from ..solvers.progress import progress_bar
+from ..solvers.selection import select_modes
+from ..solvers.speeds import MAX_SWEEP_SPEED
+from .grid import FrequencyGrid, davenport_peak_factor, in_wind_modes, spectral_moment, \
+    trapezoid_variance
+from .loads import StationLoads
+from .operator import ModalOperator, PhysicalOperator
+from .result import COMPONENT_AXES, make_buffeting_result
+
+log = logging.getLogger(__name__)
+
+SOLVERS = ("multimode", "full-order")
+#: refinement levels of the frequency grid tried at most
+MAX_LEVEL = 6
+
+
+def check_speeds(wind_speeds) -> np.ndarray:
+    """Positive, finite, strictly increasing wind speeds (m/s); errors name ``wind_speeds``."""
+    try:
+        U = np.atleast_1d(np.asarray(wind_speeds, dtype=float)).ravel()
+    except (TypeError, ValueError):
+        raise ValueError(f"wind_speeds must be a sequence of numbers (m/s), got "
+                         f"{wind_speeds!r}") from None
+    if U.size == 0:
+        raise ValueError("wind_speeds is empty: give at least one wind speed (m/s)")
+    if not np.all(np.isfinite(U)) or np.any(U <= 0) or np.any(U > MAX_SWEEP_SPEED):
+        raise ValueError(f"wind_speeds must be positive and finite (m/s; no turbulence, no "
+                         f"buffeting at 0), got {U.tolist()}")
+    if np.any(np.diff(U) <= 0):
+        raise ValueError(f"wind_speeds must be strictly increasing, got {U.tolist()}")
+    return U
+
+
+def _flutter_speed(problem, solver, modes, top):
+    """Flutter speed of the basis up to ``top`` (NaN if none) and what the search said."""
+    opts = {"wind_speeds": [0.0, float(top)], "critical_only": True, "certify": False}
+    if modes is not None:
+        opts["modes"] = modes
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        ds = get_solver(solver).run(problem, **opts)
+    notes = [str(w.message) for w in caught]
+    ucr = float(ds.critical_wind_speed) if ds.attrs["status"] == "flutter" else np.nan
+    return ucr, " ".join([ds.attrs.get("status_reason", "")] + notes).strip()
+
+
+class _Evaluator:
+    """Station PSDs at (U, f): modal or physical."""
+
+    def __init__(self, problem, solver, basis, loads):
+        self.loads = loads
+        self.T = problem.stations.T
+        if solver == "multimode":
+            self.op = ModalOperator(basis)
+            self.TPhi = np.asarray(self.T @ basis.Phi)              # (3n, m)
+        else:
+            self.op = PhysicalOperator(PhysicalBasis(problem))
+        self.modal = solver == "multimode"
+
+    def __call__(self, U, f):
+        """Station PSD (n_f, 3 n) and modal PSD (n_f, m) or None, one-sided per Hz."""
+        f = np.asarray(f, float)
+        if self.modal:
+            Q = [self.TPhi.T @ self.loads.factor(U, fk) for fk in f]
+            SQQ = np.stack([q @ q.T for q in Q])                     # (n_f, m, m)
+            A = self.op.dynamic_stiffness(U, 2 * np.pi * f)
+            Hm = np.linalg.inv(A)
+            self.op.n_solves += len(f)
+            Sqq = Hm @ SQQ @ np.conj(np.swapaxes(Hm, 1, 2))
+            st = np.einsum("sa,fab,sb->fs", self.TPhi, Sqq, self.TPhi).real
+            return np.maximum(st, 0.0), np.maximum(np.einsum("faa->fa", Sqq).real, 0.0)
+        out = np.empty((len(f), self.T.shape[0]))
+        for k, fk in enumerate(f):
+            F = np.asarray(self.T.T @ self.loads.factor(U, fk))
+            X = self.T @ self.op.solve_one(U, 2 * np.pi * fk, F)
+            out[k] = (np.abs(X) ** 2).sum(axis=1)
+        return out, None
+
+
+def _component_rms(var):
+    """RMS per (station, component) from station-axis variances (3 n,) -> (n, 3)."""
+    return np.sqrt(np.maximum(var, 0.0)).reshape(-1, 3)
+
+
+def _grid_change(var_fine, var_coarse):
+    """Largest change of a component's RMS from the coarser grid, relative to the
+    component's largest RMS over the stations."""
+    a, b = _component_rms(var_fine), _component_rms(var_coarse)
+    scale = a.max(axis=0)
+    ok = scale > 0
+    if not ok.any():
+        return 0.0
+    return float((np.abs(a - b).max(axis=0)[ok] / scale[ok]).max())
+
+
+def buffeting(problem, static, wind, *, solver="multimode", modes=None, wind_speeds,
+              rtol=1e-3, duration=600.0, progress=False, coherence_rtol=1e-8):
+    """Buffeting response of a problem's deck stations to turbulent wind.
+
+    Parameters
+    ----------
+    problem : FlutterProblem
+    static : StaticCoefficients
+        Mean-wind coefficients of the deck section (the case's ``[static]``).
+    wind : WindField
+        Turbulence (the case's ``[wind]``).
+    solver : {'multimode', 'full-order'}
+        ``multimode``: the modal basis ``modes``; ``full-order``: every DOF.
+    modes : int or sequence of int, optional
+        multimode only: the first n natural modes, or 1-based mode numbers
+        (default: every natural mode of the problem).
+    wind_speeds : array_like, shape (n,), m s-1
+        Mean wind speeds, positive, increasing.
+    rtol : float
+        Convergence of the RMS with the frequency grid (relative).
+    duration : float, s
+        Averaging time of the peak factor (default 600 s).
+    progress : bool
+        A progress bar over the speeds.
+    coherence_rtol : float
+        Accuracy of the coherence factors.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``result_kind = 'buffeting'`` (:func:`.result.make_buffeting_result`).
+    """
+    if solver not in SOLVERS:
+        raise ValueError(f"solver must be one of {', '.join(SOLVERS)}, got {solver!r}")
+    if static is None or wind is None:
+        missing = [n for n, v in (("[static]", static), ("[wind]", wind)) if v is None]
+        raise ValueError(f"buffeting needs the mean-wind coefficients and the turbulence: the "
+                         f"case has no {' and no '.join(missing)} table (add them to the case "
+                         f"file, or give a wind file: flutterbench buffet CASE --wind WIND.toml)")
+    U = check_speeds(wind_speeds)
+    for name, v, low in (("rtol", rtol, 0.0), ("duration", duration, 0.0)):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) \
+                or not v > low:
+            raise ValueError(f"{name} must be a positive number, got {v!r}")
+    if solver == "full-order":
+        problem.require_physical("full-order")
+        if modes is not None:
+            raise ValueError("modes: the full-order response uses every DOF of the model; "
+                             "modes applies to solver='multimode'")
+    sel = select_modes(problem, modes, default="basis")
+    basis = ModalBasis(problem, sel.indices)
+    mode_numbers = [i + 1 for i in sel.indices]
+    ucr, flutter_note = _flutter_speed(problem, solver,
+                                       mode_numbers if solver == "multimode" else None, U[-1])
+    loads = StationLoads(problem.stations, static, wind, problem.air_density, problem.width,
+                         coherence_rtol)
+    ev = _Evaluator(problem, solver, basis, loads)
+    d = problem.aero.derivatives
+    nst = problem.stations.n_stations
+    per_speed, grids = [], []
+    with d.deferred_range_policy(), progress_bar(len(U), f"buffeting ({solver})",
+                                                 progress) as bar:
+        for u in U:
+            per_speed.append(_one_speed(ev, basis, u, ucr, rtol, grids))
+            if bar is not None:
+                bar.update(1)
+    # the union grid: every speed's PSD there (the stored frequency), RMS its integral
+    f_all = np.unique(np.concatenate(grids)) if grids else np.zeros(0)
+    psd = np.full((len(U), nst, 3, len(f_all)), np.nan)
+    modal_psd = None if solver != "multimode" else np.full((len(U), basis.m, len(f_all)),
+                                                           np.nan)
+    with d.deferred_range_policy():
+        for i, (u, s) in enumerate(zip(U, per_speed)):
+            if not s["stable"]:
+                continue
+            st, mo = _on_grid(ev, u, s, f_all)
+            psd[i] = st.T.reshape(nst, 3, -1)
+            if modal_psd is not None:
+                modal_psd[i] = mo.T
+    mean = _mean_displacement(problem, basis, loads, U, per_speed)
+    return make_buffeting_result(problem=problem, solver=solver, basis=basis,
+                                 mode_numbers=mode_numbers, wind_speeds=U, frequency=f_all,
+                                 psd=psd, modal_psd=modal_psd, mean=mean, per_speed=per_speed,
+                                 flutter_speed=ucr, flutter_note=flutter_note, rtol=rtol,
+                                 duration=duration, static=static, wind=wind,
+                                 modes_rule=sel.rule, loads=loads, evaluator=ev)
+
+
+def _one_speed(ev, basis, U, ucr, rtol, grids):
+    """Adaptive grid and PSD of one speed: a dict of what the result records."""
+    f_w, z_w, ok = in_wind_modes(basis, U)
+    out = {"in_wind_frequency": f_w, "in_wind_damping": z_w, "in_wind_converged": ok}
+    if np.isfinite(ucr) and U >= ucr:
+        out.update(stable=False, reason=f"at or above the flutter speed of the basis "
+                                        f"({ucr:.6g} m/s): the response is unbounded")
+        return out
+    if np.any(ok & (z_w <= 0)):
+        j = int(np.flatnonzero(ok & (z_w <= 0))[0])
+        out.update(stable=False, reason=f"mode {j + 1} has in-wind damping ratio "
+                                        f"{z_w[j]:.3g} <= 0 (p-k): no stationary response")
+        return out
+    f0 = basis.omega0 / (2 * np.pi)
+    f_lo = 1e-3 * float(f0.min())
+    f_hi = 2.0 * float(np.nanmax(np.concatenate([f0, f_w])))
+    grid = FrequencyGrid(f_w, z_w, f_lo, f_hi)
+    f_done = np.zeros(0)
+    S_done = np.zeros((0, ev.T.shape[0]))
+    M_done = None
+    prev, change, level = None, np.inf, 0
+    for level in range(MAX_LEVEL + 1):
+        f = grid.points(level)
+        new = f[~np.isin(f, f_done)]
+        S_new, M_new = ev(U, new)
+        f_done = np.concatenate([f_done, new])
+        S_done = np.concatenate([S_done, S_new])
+        if M_new is not None:
+            M_done = M_new if M_done is None else np.concatenate([M_done, M_new])
+        order = np.argsort(f_done)
+        f_done, S_done = f_done[order], S_done[order]
+        if M_done is not None:
+            M_done = M_done[order]
+        var = trapezoid_variance(f_done, S_done.T)
+        if prev is not None:
+            change = _grid_change(var, prev)
+            if change <= rtol:
+                break
+        prev = var
+    grids.append(f_done)
+    out.update(stable=True, reason="", f=f_done, S=S_done, M=M_done, grid_change=change,
+               grid_level=level, grid_converged=bool(change <= rtol))
+    if change > rtol:
+        warnings.warn(f"buffeting at U = {U:g} m/s: the RMS changed by {change:.2g} (relative) "
+                      f"at the last grid refinement (level {level}), more than rtol = {rtol:g}",
+                      RuntimeWarning, stacklevel=3)
+    return out
+
+
+def _on_grid(ev, U, s, f_all):
+    """A stable speed's PSD on the union grid (computing the missing points)."""
+    have = np.isin(f_all, s["f"])
+    S = np.empty((len(f_all), s["S"].shape[1]))
+    S[have] = s["S"][np.searchsorted(s["f"], f_all[have])]
+    M = None
+    if s["M"] is not None:
+        M = np.empty((len(f_all), s["M"].shape[1]))
+        M[have] = s["M"][np.searchsorted(s["f"], f_all[have])]
+    if (~have).any():
+        S_new, M_new = ev(U, f_all[~have])
+        S[~have] = S_new
+        if M is not None:
+            M[~have] = M_new
+    return S, M
+
+
+def _mean_displacement(problem, basis, loads, U, per_speed):
+    """Station mean displacements (n_speeds, n, 3) in the station axes: ``K x = T^T F``
+    (the structure's stiffness; a modal model: every natural mode of the problem)."""
+    T = problem.stations.T
+    out = np.full((len(U), problem.stations.n_stations, 3), np.nan)
+    if problem.physical:
+        lu = spla.splu(problem.system.K.tocsc())
+        solve = lu.solve
+    else:
+        Phi, w = problem.modes.shapes, problem.modes.omega
+        solve = lambda F: Phi @ ((Phi.T @ F) / w**2)           # noqa: E731
+    for i, (u, s) in enumerate(zip(U, per_speed)):
+        if s["stable"]:
+            out[i] = (T @ solve(np.asarray(T.T @ loads.mean(u)))).reshape(-1, 3)
+    return out
