@@ -8,10 +8,10 @@ the cases.
 - :mod:`.operator`: the frequency response H(w, U), modal or physical;
 - :mod:`.loads`: the station loads' cross-spectra in low-rank form;
 - :mod:`.grid`: in-wind modes, the adaptive frequency grid, integrals, peak factor;
-- :mod:`.buffeting`: :func:`buffeting`, the driver;
+- :mod:`.analysis`: :func:`buffeting`, the driver;
 - :mod:`.result`: the result Dataset.
 """
-from .buffeting import SOLVERS, buffeting
+from .analysis import SOLVERS, buffeting
 from .grid import FrequencyGrid, davenport_peak_factor, in_wind_modes
 from .loads import StationLoads
 from .operator import ModalOperator, PhysicalOperator

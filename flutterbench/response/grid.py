@@ -3,20 +3,21 @@
 The response spectra peak at the in-wind eigenvalues of the aeroelastic
 system (:func:`in_wind_modes`: per mode of a modal basis, the p-k fixed
 point ``w = Im(lambda(U, w))`` with the derivatives read at the response
-frequency), with half-power half-widths ``zeta_j f_j``: at low damping a
-few hundredths of a per cent of the frequency.  :class:`FrequencyGrid`
-places, at refinement level L,
+frequency), with half-power half-widths ``b_j = zeta_j f_j``: at low damping
+a few hundredths of a per cent of the frequency.  :class:`FrequencyGrid`
+integrates in the variable of a monotone map ``s(f)`` whose density holds one
+Lorentzian per peak and a logarithmic background::
 
-- around each peak ``f_j``, ``n_c = 8 * 2^L`` intervals uniform in the
-  phase angle of a single-mode resonance: ``f = f_j + zeta_j f_j tan(theta)``,
-  ``theta = -pi/2 + k pi / n_c`` (a Lorentzian's area is then sampled
-  evenly);
-- on ``[f_lo, f_hi]`` a geometric background of ``32 * 2^L`` intervals.
+    s(f) = sum_j arctan((f - f_j) / b_j) / pi + ln(f / f_lo) / ln(f_hi / f_lo)
 
-Level L contains every point of level L - 1, so a refinement computes only
-the new points, and the integral on level L - 1 is the check of level L
-(:func:`trapezoid_variance`).  The variance below ``f_lo`` is taken as
-``S(f_lo) f_lo`` (a spectrum flat there: the quasi-static response).
+A single-mode resonance ``S ~ b / ((f - f_j)^2 + b^2)`` is then flat in s,
+so the trapezoidal rule on points uniform in s, applied to
+``S / (ds/df)``, converges fast.  Level L has ``16 * 2^L`` points per unit
+of s (``p + 1`` units for p peaks) and contains every point of level L - 1:
+a refinement computes only the new points, and the integral on level
+L - 1 is the check of level L.  Below ``f_lo`` the variance is taken as
+``S(f_lo) f_lo`` (a flat, quasi-static spectrum); above ``f_hi`` as the tail
+of the power law through the last two points.
 """
 from __future__ import annotations
 
@@ -24,8 +25,8 @@ import numpy as np
 
 #: smallest relative half-width of a peak cluster (a damping ratio)
 MIN_WIDTH = 1e-5
-#: intervals per peak and of the background at level 0
-CLUSTER_INTERVALS, BACKGROUND_INTERVALS = 8, 32
+#: points per unit of the map s at level 0 (one unit per peak, one for the background)
+BACKGROUND_INTERVALS = 16
 
 
 def in_wind_modes(basis, U, tol=1e-10, max_iter=60):
@@ -81,23 +82,65 @@ class FrequencyGrid:
         w = np.asarray(widths, float)
         keep = np.isfinite(p) & (p > f_lo) & (p < f_hi)
         self.peaks = p[keep]
-        self.widths = np.maximum(np.where(np.isfinite(w[keep]), np.abs(w[keep]), 1.0),
-                                 MIN_WIDTH)
+        self.b = self.peaks * np.maximum(np.where(np.isfinite(w[keep]), np.abs(w[keep]), 1.0),
+                                         MIN_WIDTH)
         self.f_lo, self.f_hi = float(f_lo), float(f_hi)
+        self._log = np.log(self.f_hi / self.f_lo)
+        # a table of the map for its inverse: dense near every peak
+        t = np.tan(np.linspace(-np.pi / 2, np.pi / 2, 4001)[1:-1])
+        f = np.concatenate([np.geomspace(self.f_lo, self.f_hi, 20001),
+                            (self.peaks[:, None] + self.b[:, None] * t[None, :]).ravel()])
+        f = np.unique(f[(f >= self.f_lo) & (f <= self.f_hi)])
+        self._f_tab, self._s_tab = f, self.map(f)[0]
+
+    def map(self, f):
+        """``(s(f), ds/df)`` at frequencies f (Hz)."""
+        f = np.asarray(f, float)
+        x = (f[..., None] - self.peaks) / self.b
+        s = np.arctan(x).sum(-1) / np.pi + np.log(f / self.f_lo) / self._log
+        ds = (1.0 / (np.pi * self.b * (1 + x**2))).sum(-1) + 1.0 / (f * self._log)
+        return s, ds
 
     def points(self, level):
-        """Sorted unique frequencies of a level, Hz."""
-        n_c = CLUSTER_INTERVALS * 2**level
-        theta = -np.pi / 2 + np.arange(1, n_c) * np.pi / n_c
-        cl = (self.peaks[:, None] * (1 + self.widths[:, None] * np.tan(theta)[None, :])).ravel()
-        n_b = BACKGROUND_INTERVALS * 2**level
-        bg = np.geomspace(self.f_lo, self.f_hi, n_b + 1)
-        f = np.concatenate([bg, cl[(cl > self.f_lo) & (cl < self.f_hi)]])
-        return np.unique(f)
+        """Frequencies of a level (Hz), increasing, uniform in s."""
+        s0, s1 = self._s_tab[0], self._s_tab[-1]
+        n = BACKGROUND_INTERVALS * 2**level * (len(self.peaks) + 1)
+        s = s0 + (s1 - s0) * (np.arange(n + 1) / n)
+        return np.unique(np.interp(s, self._s_tab, self._f_tab))
+
+    def integrate(self, f, S):
+        """Variance ``int_0^inf S df`` from samples on grid points.
+
+        Parameters
+        ----------
+        f : ndarray, shape (n_f,), Hz, increasing (points of this grid)
+        S : ndarray, shape (..., n_f)
+
+        Returns
+        -------
+        ndarray, shape (...)
+        """
+        s, ds = self.map(f)
+        core = np.trapezoid(S / ds, s, axis=-1)
+        return core + S[..., 0] * f[0] + power_tail(f, S)
+
+
+def power_tail(f, S):
+    """``int_{f_n}^inf S df`` for the power law ``S ~ f^-a`` through the last two
+    points (a > 1; else the last interval's area, a warning sign of a short grid)."""
+    f1, f2 = f[-2], f[-1]
+    S1, S2 = S[..., -2], S[..., -1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a = np.log(S1 / S2) / np.log(f2 / f1)
+    tail = np.where(np.isfinite(a) & (a > 1.5), S2 * f2 / np.where(a > 1.5, a - 1, 1),
+                    S2 * (f2 - f1))
+    return np.where(S2 > 0, tail, 0.0)
 
 
 def trapezoid_variance(f, S):
-    """``int_0^f_hi S df`` by the trapezoidal rule plus ``S(f_0) f_0`` below the grid.
+    """``int_0^f_hi S df`` by the trapezoidal rule in f plus ``S(f_0) f_0`` below the
+    grid and the power-law tail above (for spectra on any grid, e.g. the union
+    of several speeds' grids).
 
     Parameters
     ----------
@@ -108,7 +151,7 @@ def trapezoid_variance(f, S):
     -------
     ndarray, shape (...)
     """
-    return np.trapezoid(S, f, axis=-1) + S[..., 0] * f[0]
+    return np.trapezoid(S, f, axis=-1) + S[..., 0] * f[0] + power_tail(f, S)
 
 
 def spectral_moment(f, S, k):

@@ -24,11 +24,13 @@ import numpy as np
 import xarray as xr
 
 from .. import __version__
-from .grid import davenport_peak_factor, spectral_moment, trapezoid_variance
+from .grid import davenport_peak_factor
 
 COMPONENTS = ("lateral", "vertical", "torsional")
 #: component -> (station axis index in (h, p, alpha), sign): vertical = -h (h is downward)
 COMPONENT_AXES = {"lateral": (1, 1.0), "vertical": (0, -1.0), "torsional": (2, 1.0)}
+#: station axis of each component
+_AXIS = [COMPONENT_AXES[c][0] for c in COMPONENTS]
 _UNITS = "m, m, rad for lateral, vertical, torsional"
 
 _VARS = {
@@ -37,7 +39,8 @@ _VARS = {
                          f"({_UNITS})"),
     "rms_displacement": ("m (rad torsional)", "RMS displacement",
                          "root mean square of the fluctuating displacement: sqrt of the "
-                         "integral of psd_displacement over frequency"),
+                         "integral of the PSD over frequency on the speed's own adaptive "
+                         "grid (psd_displacement holds the union of the speeds' grids)"),
     "mean_displacement": ("m (rad torsional)", "mean displacement",
                           "linear static response (structural stiffness) to the mean wind load"),
     "peak_factor": ("1", "peak factor",
@@ -108,12 +111,13 @@ def make_buffeting_result(*, problem, solver, basis, mode_numbers, wind_speeds, 
     U = np.asarray(wind_speeds, float)
     f = np.asarray(frequency, float)
     nU, nst = len(U), problem.stations.n_stations
-    psd_c = np.stack([psd[:, :, COMPONENT_AXES[c][0], :] for c in COMPONENTS], 2)
-    if len(f):
-        var = trapezoid_variance(f, psd_c)
-        m2 = spectral_moment(f, psd_c, 2)
-    else:
-        var = m2 = np.full((nU, nst, 3), np.nan)
+    psd_c = psd[:, :, _AXIS, :]
+    var = np.full((nU, nst, 3), np.nan)
+    m2 = np.full((nU, nst, 3), np.nan)
+    for i, s in enumerate(per_speed):
+        if s["stable"]:
+            var[i] = s["variance"].reshape(nst, 3)[:, _AXIS]
+            m2[i] = s["moment2"].reshape(nst, 3)[:, _AXIS]
     rms = np.sqrt(var)
     with np.errstate(invalid="ignore", divide="ignore"):
         nu = np.sqrt(m2 / var)
@@ -152,9 +156,9 @@ def make_buffeting_result(*, problem, solver, basis, mode_numbers, wind_speeds, 
     data["in_wind_reduced_velocity"] = (("wind_speed", "mode"), ur,
                                         _a("in_wind_reduced_velocity"))
     if modal_psd is not None:
-        data["rms_modal"] = (("wind_speed", "mode"),
-                             np.sqrt(trapezoid_variance(f, modal_psd)) if len(f)
-                             else np.full((nU, m), np.nan), _a("rms_modal"))
+        mv = np.array([s["modal_variance"] if s["stable"] else np.full(m, np.nan)
+                       for s in per_speed])
+        data["rms_modal"] = (("wind_speed", "mode"), np.sqrt(mv), _a("rms_modal"))
     labels = [problem.modes.labels[i] for i in basis.indices]
     coords = {
         "wind_speed": ("wind_speed", U, _a("wind_speed")),

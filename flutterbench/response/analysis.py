@@ -14,10 +14,11 @@ same basis, the response of the deck stations to the turbulence:
 3. at each frequency the station loads' low-rank factor Z
    (:class:`.loads.StationLoads`), the response ``H Z``
    (:mod:`.operator`) and the station PSD ``diag(T H Z (T H Z)^H)``;
-4. the PSD of every speed on the union of the speeds' grids (the stored
-   ``frequency``), the RMS its integral, the mean the static response to the
-   mean load and the peak ``mean + g RMS`` with Davenport's factor g over
-   ``duration``.
+4. the RMS from the speed's own grid (:meth:`.grid.FrequencyGrid.integrate`),
+   the zero up-crossing rate from its second moment, the mean the static
+   response to the mean load and the peak ``mean + g RMS`` with Davenport's
+   factor g over ``duration``; the stored PSD of every speed is computed on
+   the union of the speeds' grids (the ``frequency`` coordinate).
 
 The result is the Dataset of :mod:`.result`.
 """
@@ -35,8 +36,7 @@ from ..solvers.frequency.physical import PhysicalBasis
 from ..solvers.progress import progress_bar
 from ..solvers.selection import select_modes
 from ..solvers.speeds import MAX_SWEEP_SPEED
-from .grid import FrequencyGrid, davenport_peak_factor, in_wind_modes, spectral_moment, \
-    trapezoid_variance
+from .grid import FrequencyGrid, in_wind_modes
 from .loads import StationLoads
 from .operator import ModalOperator, PhysicalOperator
 from .result import COMPONENT_AXES, make_buffeting_result
@@ -46,6 +46,9 @@ log = logging.getLogger(__name__)
 SOLVERS = ("multimode", "full-order")
 #: refinement levels of the frequency grid tried at most
 MAX_LEVEL = 6
+#: top of the grid: this times the highest natural or in-wind frequency of the basis
+#: (a power-law tail is added above)
+F_HI = 3.0
 
 
 def check_speeds(wind_speeds) -> np.ndarray:
@@ -230,7 +233,7 @@ def _one_speed(ev, basis, U, ucr, rtol, grids):
         return out
     f0 = basis.omega0 / (2 * np.pi)
     f_lo = 1e-3 * float(f0.min())
-    f_hi = 2.0 * float(np.nanmax(np.concatenate([f0, f_w])))
+    f_hi = F_HI * float(np.nanmax(np.concatenate([f0, f_w])))
     grid = FrequencyGrid(f_w, z_w, f_lo, f_hi)
     f_done = np.zeros(0)
     S_done = np.zeros((0, ev.T.shape[0]))
@@ -248,7 +251,7 @@ def _one_speed(ev, basis, U, ucr, rtol, grids):
         f_done, S_done = f_done[order], S_done[order]
         if M_done is not None:
             M_done = M_done[order]
-        var = trapezoid_variance(f_done, S_done.T)
+        var = grid.integrate(f_done, S_done.T)
         if prev is not None:
             change = _grid_change(var, prev)
             if change <= rtol:
@@ -256,7 +259,9 @@ def _one_speed(ev, basis, U, ucr, rtol, grids):
         prev = var
     grids.append(f_done)
     out.update(stable=True, reason="", f=f_done, S=S_done, M=M_done, grid_change=change,
-               grid_level=level, grid_converged=bool(change <= rtol))
+               grid_level=level, grid_converged=bool(change <= rtol), variance=var,
+               moment2=grid.integrate(f_done, f_done**2 * S_done.T),
+               modal_variance=None if M_done is None else grid.integrate(f_done, M_done.T))
     if change > rtol:
         warnings.warn(f"buffeting at U = {U:g} m/s: the RMS changed by {change:.2g} (relative) "
                       f"at the last grid refinement (level {level}), more than rtol = {rtol:g}",
