@@ -21,8 +21,8 @@ The top-level functions (:mod:`.api`) are the short way in::
 """
 __version__ = "0.1.0"
 
-from .api import (build_problem, list_cases, list_solvers, load_case,  # noqa: E402
+from .api import (buffet, build_problem, list_cases, list_solvers, load_case,  # noqa: E402
                   load_result, save_result, solve)
 
-__all__ = ["__version__", "build_problem", "list_cases", "list_solvers", "load_case",
+__all__ = ["__version__", "buffet", "build_problem", "list_cases", "list_solvers", "load_case",
            "load_result", "save_result", "solve"]

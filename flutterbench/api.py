@@ -12,7 +12,7 @@ import inspect
 
 from .errors import InputTypeError
 
-__all__ = ["build_problem", "list_cases", "list_solvers", "load_case", "load_result",
+__all__ = ["buffet", "build_problem", "list_cases", "list_solvers", "load_case", "load_result",
            "save_result", "solve"]
 
 
@@ -88,3 +88,42 @@ def save_result(ds, path):
     """Write a result Dataset to netCDF (complex values and flags round-trip)."""
     from .results import save_result as _save
     return _save(ds, path)
+
+
+def buffet(case, solver="multimode", modes=None, *, wind_speeds, static=None, wind=None,
+           **options):
+    """Buffeting response of a case to turbulent wind (:func:`flutterbench.response.buffeting`).
+
+    Parameters
+    ----------
+    case : Case, str or Path
+        A case with ``[static]`` and ``[wind]`` tables (a built-in name or a
+        TOML path; see :func:`flutterbench.cases.load_wind_tables` to add
+        them to a built-in case).
+    solver : {'multimode', 'full-order'}
+    modes : int or sequence of int, optional
+        multimode: the basis (the first n natural modes or 1-based numbers).
+    wind_speeds : array_like, shape (n,), m s-1
+    static, wind : StaticCoefficients, WindField, optional
+        Override the case's tables.
+    **options
+        Options of the problem (those of :func:`flutterbench.cases.build_problem`,
+        e.g. ``damping_ratio``, ``derivatives``) and of the response
+        (``rtol``, ``duration``, ``progress``, ``coherence_rtol``).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``attrs['result_kind'] == 'buffeting'`` (see :mod:`flutterbench.response.result`).
+    """
+    from .cases import Case, get_case, require_wind_tables
+    from .response import buffeting
+    if not isinstance(case, Case):
+        case = get_case(case)
+    case = case.with_wind(static=static, wind=wind)
+    static, wind = require_wind_tables(case)
+    names = _problem_options()
+    popts = {k: options.pop(k) for k in list(options) if k in names}
+    problem = build_problem(case, **popts)
+    return buffeting(problem, static, wind, solver=solver, modes=modes,
+                     wind_speeds=wind_speeds, **options)

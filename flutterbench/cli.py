@@ -130,7 +130,7 @@ def _modes(p):
 
 
 # modules whose import registers further sub-commands
-_COMMAND_MODULES = ("cli_solve", "cli_model", "cli_study")
+_COMMAND_MODULES = ("cli_solve", "cli_model", "cli_study", "cli_buffet")
 
 
 def build_parser():

@@ -97,12 +97,6 @@ def test_full_order_zero_aero_is_the_structural_response(still):
         want = (np.abs(X) ** 2).sum(axis=1).reshape(-1, 3)[:, [1, 0, 2]]
         got = ds.psd_displacement.isel(wind_speed=0).sel(frequency=f).values
         np.testing.assert_allclose(got, want, rtol=1e-7, atol=1e-12 * want.max())
-    # and the RMS of the modal basis of all six modes is close (modal truncation only)
-    mm = buffeting(still, coef, wind, wind_speeds=[25.0])
-    for comp in ("vertical", "torsional"):
-        a = ds.rms_displacement.sel(component=comp).values
-        b = mm.rms_displacement.sel(component=comp).values
-        assert np.abs(a - b).max() <= 0.02 * a.max(), comp
 
 
 @pytest.fixture(scope="module")

@@ -29,6 +29,7 @@ import warnings
 
 import numpy as np
 import scipy.sparse.linalg as spla
+from threadpoolctl import threadpool_limits
 
 from ..solvers import get_solver
 from ..solvers.frequency.modal import ModalBasis
@@ -49,6 +50,10 @@ MAX_LEVEL = 6
 #: top of the grid: this times the highest natural or in-wind frequency of the basis
 #: (a power-law tail is added above)
 F_HI = 3.0
+#: a component whose RMS is below this share of the largest is not held to rtol
+NEGLIGIBLE = 1e-8
+#: in-wind damping ratio at or below which a mode counts as undamped (unbounded resonance)
+UNDAMPED = 1e-9
 
 
 def check_speeds(wind_speeds) -> np.ndarray:
@@ -119,12 +124,15 @@ def _component_rms(var):
     return np.sqrt(np.maximum(var, 0.0)).reshape(-1, 3)
 
 
-def _grid_change(var_fine, var_coarse):
+def _grid_change(var_fine, var_coarse, width):
     """Largest change of a component's RMS from the coarser grid, relative to the
-    component's largest RMS over the stations."""
+    component's largest RMS over the stations.  A component whose largest RMS
+    (torsion as the deck edge's motion, x B/2) is below ``NEGLIGIBLE`` times the
+    largest of all is left out (round-off, e.g. a lateral response without drag)."""
     a, b = _component_rms(var_fine), _component_rms(var_coarse)
     scale = a.max(axis=0)
-    ok = scale > 0
+    length = scale * np.array([1.0, 1.0, width / 2])
+    ok = length > NEGLIGIBLE * length.max()
     if not ok.any():
         return 0.0
     return float((np.abs(a - b).max(axis=0)[ok] / scale[ok]).max())
@@ -179,6 +187,13 @@ def buffeting(problem, static, wind, *, solver="multimode", modes=None, wind_spe
         if modes is not None:
             raise ValueError("modes: the full-order response uses every DOF of the model; "
                              "modes applies to solver='multimode'")
+    with threadpool_limits(limits=1, user_api="blas"):   # small dense solves: one thread
+        return _buffeting(problem, static, wind, solver, modes, U, rtol, duration, progress,
+                          coherence_rtol)
+
+
+def _buffeting(problem, static, wind, solver, modes, U, rtol, duration, progress,
+               coherence_rtol):
     sel = select_modes(problem, modes, default="basis")
     basis = ModalBasis(problem, sel.indices)
     mode_numbers = [i + 1 for i in sel.indices]
@@ -187,13 +202,14 @@ def buffeting(problem, static, wind, *, solver="multimode", modes=None, wind_spe
     loads = StationLoads(problem.stations, static, wind, problem.air_density, problem.width,
                          coherence_rtol)
     ev = _Evaluator(problem, solver, basis, loads)
+    peaks = basis if solver == "multimode" else _peak_basis(problem)
     d = problem.aero.derivatives
     nst = problem.stations.n_stations
     per_speed, grids = [], []
     with d.deferred_range_policy(), progress_bar(len(U), f"buffeting ({solver})",
                                                  progress) as bar:
         for u in U:
-            per_speed.append(_one_speed(ev, basis, u, ucr, rtol, grids))
+            per_speed.append(_one_speed(ev, peaks, u, ucr, rtol, grids))
             if bar is not None:
                 bar.update(1)
     # the union grid: every speed's PSD there (the stored frequency), RMS its integral
@@ -210,12 +226,22 @@ def buffeting(problem, static, wind, *, solver="multimode", modes=None, wind_spe
             if modal_psd is not None:
                 modal_psd[i] = mo.T
     mean = _mean_displacement(problem, basis, loads, U, per_speed)
-    return make_buffeting_result(problem=problem, solver=solver, basis=basis,
-                                 mode_numbers=mode_numbers, wind_speeds=U, frequency=f_all,
+    return make_buffeting_result(problem=problem, solver=solver, basis=peaks,
+                                 wind_speeds=U, frequency=f_all,
                                  psd=psd, modal_psd=modal_psd, mean=mean, per_speed=per_speed,
                                  flutter_speed=ucr, flutter_note=flutter_note, rtol=rtol,
                                  duration=duration, static=static, wind=wind,
                                  modes_rule=sel.rule, loads=loads, evaluator=ev)
+
+
+def _peak_basis(problem):
+    """For the full-order response: a modal basis of every natural mode up to
+    ``F_HI`` times the highest of the problem's modes (the grid's peaks: the
+    physical response has all of them)."""
+    top = F_HI * float(problem.modes.frequencies.max())
+    natural = problem.extended_modes(top, at_least=problem.modes.n_modes)
+    keep = [j for j in range(natural.n_modes) if natural.frequencies[j] <= top]
+    return ModalBasis(problem, keep or None, natural=natural)
 
 
 def _one_speed(ev, basis, U, ucr, rtol, grids):
@@ -226,14 +252,21 @@ def _one_speed(ev, basis, U, ucr, rtol, grids):
         out.update(stable=False, reason=f"at or above the flutter speed of the basis "
                                         f"({ucr:.6g} m/s): the response is unbounded")
         return out
-    if np.any(ok & (z_w <= 0)):
-        j = int(np.flatnonzero(ok & (z_w <= 0))[0])
-        out.update(stable=False, reason=f"mode {j + 1} has in-wind damping ratio "
-                                        f"{z_w[j]:.3g} <= 0 (p-k): no stationary response")
+    bad = ok & (z_w <= UNDAMPED)
+    if np.any(bad):
+        j = int(np.flatnonzero(bad)[0])
+        label = basis.natural.labels[basis.indices[j]]
+        what = ("is undamped (no structural and no aerodynamic damping): its resonance is "
+                "unbounded; give structural damping (damping_ratio, --damping)"
+                if abs(z_w[j]) <= UNDAMPED else "is unstable (p-k)")
+        out.update(stable=False, reason=f"natural mode {basis.indices[j] + 1} ({label}) has "
+                                        f"in-wind damping ratio {z_w[j]:.3g} and {what}")
         return out
     f0 = basis.omega0 / (2 * np.pi)
     f_lo = 1e-3 * float(f0.min())
     f_hi = F_HI * float(np.nanmax(np.concatenate([f0, f_w])))
+    if ev.modal is False:        # the peak basis already reaches F_HI x the problem's modes
+        f_hi = float(np.nanmax(np.concatenate([f0, f_w]))) * 1.5
     grid = FrequencyGrid(f_w, z_w, f_lo, f_hi)
     f_done = np.zeros(0)
     S_done = np.zeros((0, ev.T.shape[0]))
@@ -253,7 +286,7 @@ def _one_speed(ev, basis, U, ucr, rtol, grids):
             M_done = M_done[order]
         var = grid.integrate(f_done, S_done.T)
         if prev is not None:
-            change = _grid_change(var, prev)
+            change = _grid_change(var, prev, basis.problem.width)
             if change <= rtol:
                 break
         prev = var

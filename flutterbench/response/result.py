@@ -90,7 +90,9 @@ def _to_components(x):
 def _describe(obj, prefix):
     if obj is None:
         return {}
-    if dataclasses.is_dataclass(obj):
+    if hasattr(obj, "describe"):
+        items = dict(obj.describe())
+    elif dataclasses.is_dataclass(obj):
         items = {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
     else:
         items = {"value": obj}
@@ -103,11 +105,14 @@ def _describe(obj, prefix):
     return out
 
 
-def make_buffeting_result(*, problem, solver, basis, mode_numbers, wind_speeds, frequency,
+def make_buffeting_result(*, problem, solver, basis, wind_speeds, frequency,
                           psd, modal_psd, mean, per_speed, flutter_speed, flutter_note, rtol,
                           duration, static, wind, modes_rule, loads, evaluator) -> xr.Dataset:
     """Assemble the Dataset (see the module docstring); station-axis inputs:
-    ``psd`` (n_U, n, 3 axes, n_f), ``mean`` (n_U, n, 3 axes)."""
+    ``psd`` (n_U, n, 3 axes, n_f), ``mean`` (n_U, n, 3 axes).  ``basis``: the
+    modal basis whose in-wind modes placed the grid (the ``mode`` dimension;
+    for multimode the response basis itself)."""
+    mode_numbers = [i + 1 for i in basis.indices]
     U = np.asarray(wind_speeds, float)
     f = np.asarray(frequency, float)
     nU, nst = len(U), problem.stations.n_stations
@@ -159,7 +164,7 @@ def make_buffeting_result(*, problem, solver, basis, mode_numbers, wind_speeds, 
         mv = np.array([s["modal_variance"] if s["stable"] else np.full(m, np.nan)
                        for s in per_speed])
         data["rms_modal"] = (("wind_speed", "mode"), np.sqrt(mv), _a("rms_modal"))
-    labels = [problem.modes.labels[i] for i in basis.indices]
+    labels = [basis.natural.labels[i] for i in basis.indices]
     coords = {
         "wind_speed": ("wind_speed", U, _a("wind_speed")),
         "station": ("station", np.arange(1, nst + 1, dtype=np.int32), _a("station")),
@@ -191,7 +196,7 @@ def make_buffeting_result(*, problem, solver, basis, mode_numbers, wind_speeds, 
         "modes_selected": ",".join(str(k) for k in mode_numbers),
         "modes_rule": modes_rule if solver == "multimode" else
         f"every DOF ({problem.system.n_dofs}); the frequency grid from the in-wind modes of "
-        f"the natural modes {modes_rule}",
+        f"the natural modes up to 3 x the problem's highest ({len(mode_numbers)} modes)",
         "flutter_solver": f"{solver} (critical_only, certify=False)",
         "flutter_note": flutter_note,
         "mean_displacement_method": ("sparse static solve K x = T^T F (no aerodynamic "
