@@ -50,6 +50,8 @@ MAX_LEVEL = 6
 #: top of the grid: this times the highest natural or in-wind frequency of the basis
 #: (a power-law tail is added above)
 F_HI = 3.0
+#: full-order: the grid's peaks are the natural modes up to this times the problem's highest
+F_HI_PHYSICAL = 1.5
 #: a component whose RMS is below this share of the largest is not held to rtol
 NEGLIGIBLE = 1e-8
 #: in-wind damping ratio at or below which a mode counts as undamped (unbounded resonance)
@@ -236,9 +238,9 @@ def _buffeting(problem, static, wind, solver, modes, U, rtol, duration, progress
 
 def _peak_basis(problem):
     """For the full-order response: a modal basis of every natural mode up to
-    ``F_HI`` times the highest of the problem's modes (the grid's peaks: the
-    physical response has all of them)."""
-    top = F_HI * float(problem.modes.frequencies.max())
+    ``F_HI_PHYSICAL`` times the highest of the problem's modes (the grid's
+    peaks: the physical response has all of them; above, the power-law tail)."""
+    top = F_HI_PHYSICAL * float(problem.modes.frequencies.max())
     natural = problem.extended_modes(top, at_least=problem.modes.n_modes)
     keep = [j for j in range(natural.n_modes) if natural.frequencies[j] <= top]
     return ModalBasis(problem, keep or None, natural=natural)
@@ -265,8 +267,8 @@ def _one_speed(ev, basis, U, ucr, rtol, grids):
     f0 = basis.omega0 / (2 * np.pi)
     f_lo = 1e-3 * float(f0.min())
     f_hi = F_HI * float(np.nanmax(np.concatenate([f0, f_w])))
-    if ev.modal is False:        # the peak basis already reaches F_HI x the problem's modes
-        f_hi = float(np.nanmax(np.concatenate([f0, f_w]))) * 1.5
+    if not ev.modal:        # the peak basis reaches F_HI_PHYSICAL x the problem's modes
+        f_hi = 1.05 * float(np.nanmax(np.concatenate([f0, f_w])))
     grid = FrequencyGrid(f_w, z_w, f_lo, f_hi)
     f_done = np.zeros(0)
     S_done = np.zeros((0, ev.T.shape[0]))

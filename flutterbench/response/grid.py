@@ -33,8 +33,10 @@ def in_wind_modes(basis, U, tol=1e-10, max_iter=60):
     """In-wind eigenvalues of every mode of a modal basis at wind speed U (p-k).
 
     For mode j, from its natural frequency, ``w <- Im(lambda)`` with lambda
-    the eigenvalue of the basis at (U, w) nearest the previous one, until the
-    relative change is below ``tol``.
+    the eigenvalue of the basis at (U, w), among the few nearest the previous
+    one, whose shape correlates best (Eq. 15) with the previous shape (at the
+    start the natural mode itself), until the relative change of w is below
+    ``tol``.
 
     Returns
     -------
@@ -47,14 +49,16 @@ def in_wind_modes(basis, U, tol=1e-10, max_iter=60):
     f = np.full(m, np.nan)
     z = np.full(m, np.nan)
     ok = np.zeros(m, bool)
+    k = min(m, 4)
     for j in range(m):
-        lam = 1j * basis.omega0[j]
+        lam, vec = basis.initial(basis.indices[j])
         for _ in range(max_iter):
             w = abs(lam.imag)
             if not w > 0:
                 break
-            vals, _ = basis.eig_near(U, w, lam, k=1)
-            new = vals[0]
+            vals, X = basis.eig_near(U, w, lam, k=k)
+            c = int(np.argmax([basis.correlation(vec, X[:, i]) for i in range(len(vals))]))
+            new, vec = vals[c], X[:, c]
             done = abs(abs(new.imag) - w) <= tol * w
             lam = new
             if done:

@@ -196,7 +196,7 @@ def make_buffeting_result(*, problem, solver, basis, wind_speeds, frequency,
         "modes_selected": ",".join(str(k) for k in mode_numbers),
         "modes_rule": modes_rule if solver == "multimode" else
         f"every DOF ({problem.system.n_dofs}); the frequency grid from the in-wind modes of "
-        f"the natural modes up to 3 x the problem's highest ({len(mode_numbers)} modes)",
+        f"the natural modes up to 1.5 x the problem's highest ({len(mode_numbers)} modes)",
         "flutter_solver": f"{solver} (critical_only, certify=False)",
         "flutter_note": flutter_note,
         "mean_displacement_method": ("sparse static solve K x = T^T F (no aerodynamic "
