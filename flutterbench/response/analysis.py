@@ -105,13 +105,12 @@ class _Evaluator:
         """Station PSD (n_f, 3 n) and modal PSD (n_f, m) or None, one-sided per Hz."""
         f = np.asarray(f, float)
         if self.modal:
-            Q = [self.TPhi.T @ self.loads.factor(U, fk) for fk in f]
-            SQQ = np.stack([q @ q.T for q in Q])                     # (n_f, m, m)
+            SQQ = self.loads.modal_spectra(U, f, self.TPhi)               # (n_f, m, m)
             A = self.op.dynamic_stiffness(U, 2 * np.pi * f)
             Hm = np.linalg.inv(A)
             self.op.n_solves += len(f)
             Sqq = Hm @ SQQ @ np.conj(np.swapaxes(Hm, 1, 2))
-            st = np.einsum("sa,fab,sb->fs", self.TPhi, Sqq, self.TPhi).real
+            st = ((self.TPhi[None] @ Sqq) * self.TPhi[None]).sum(-1).real
             return np.maximum(st, 0.0), np.maximum(np.einsum("faa->fa", Sqq).real, 0.0)
         out = np.empty((len(f), self.T.shape[0]))
         for k, fk in enumerate(f):

@@ -29,7 +29,7 @@ MIN_WIDTH = 1e-5
 BACKGROUND_INTERVALS = 16
 
 
-def in_wind_modes(basis, U, tol=1e-10, max_iter=60):
+def in_wind_modes(basis, U, tol=1e-7, max_iter=60):
     """In-wind eigenvalues of every mode of a modal basis at wind speed U (p-k).
 
     For mode j, from its natural frequency, ``w <- Im(lambda)`` with lambda
@@ -91,8 +91,8 @@ class FrequencyGrid:
         self.f_lo, self.f_hi = float(f_lo), float(f_hi)
         self._log = np.log(self.f_hi / self.f_lo)
         # a table of the map for its inverse: dense near every peak
-        t = np.tan(np.linspace(-np.pi / 2, np.pi / 2, 4001)[1:-1])
-        f = np.concatenate([np.geomspace(self.f_lo, self.f_hi, 20001),
+        t = np.tan(np.linspace(-np.pi / 2, np.pi / 2, 1001)[1:-1])
+        f = np.concatenate([np.geomspace(self.f_lo, self.f_hi, 4001),
                             (self.peaks[:, None] + self.b[:, None] * t[None, :]).ravel()])
         f = np.unique(f[(f >= self.f_lo) & (f <= self.f_hi)])
         self._f_tab, self._s_tab = f, self.map(f)[0]

@@ -18,8 +18,20 @@ the real factor::
     Z(f) = [ Z_u  Z_w ],   Z_c[3 s + a, k] = L_s A[a, c] G_c[s, k] sqrt(S_c(f) |chi|^2)
 
 of shape (3 n_stations, r_u + r_w): never an n_stations x n_stations matrix
-(r = 1 per component for full coherence).  The mean load is
-``L_s mean_load`` (:meth:`StaticCoefficients.mean_load`).
+(r = 1 per component for full coherence); the physical (full-order)
+response takes this factor.
+
+The modal response needs only the modal load cross-spectral matrix
+``S_QQ = sum_c S_c |chi|^2 Psi_c^T R_c Psi_c`` (m x m), with ``Psi_c[s] =
+L_s sum_a A[a, c] (T Phi)[3 s + a]``.  Davenport's coherence is the
+exponential kernel on the ordered station positions, a semi-separable
+matrix: with ``rho_k = exp(-C f (x_k - x_{k-1}) / U)`` the product
+``Y = R V`` is two first-order recursions (:func:`exponential_kernel_apply`),
+``F_k = V_k + rho_k F_{k-1}``, ``G_k = V_k + rho_{k+1} G_{k+1}``,
+``Y = F + G - V``: exact, O(n m) per frequency, for every frequency at once
+(:meth:`StationLoads.modal_spectra`), with no eigen-decomposition and no
+n x n matrix.  The mean load is ``L_s mean_load``
+(:meth:`StaticCoefficients.mean_load`).
 """
 from __future__ import annotations
 
@@ -77,7 +89,72 @@ class StationLoads:
             return np.zeros((3 * st.n_stations, 1))
         return np.hstack(blocks)
 
+    def modal_spectra(self, U, f, TPhi):
+        """Modal load cross-spectral matrices ``S_QQ`` at every frequency.
+
+        Parameters
+        ----------
+        U : float, m s-1
+        f : ndarray, shape (n_f,), Hz
+        TPhi : ndarray, shape (3 n_stations, m)
+            Station motions of the basis modes.
+
+        Returns
+        -------
+        ndarray, real, shape (n_f, m, m), one-sided per Hz
+        """
+        st, U = self.stations, float(U)
+        f = np.asarray(f, float)
+        A = np.asarray(self.static.buffeting_matrix(self.air_density, U, self.width), float)
+        chi2 = np.asarray(self.wind.admittance_squared(f * self.width / U), float)
+        order = np.argsort(st.positions, kind="stable")
+        x = np.asarray(st.positions, float)[order]
+        Tm = np.asarray(TPhi).reshape(st.n_stations, 3, -1)[order]
+        L = np.asarray(st.tributary, float)[order]
+        m = Tm.shape[-1]
+        out = np.zeros((len(f), m, m))
+        for c, comp in enumerate(COMPONENTS):
+            if not np.any(A[:, c]):
+                continue
+            S = np.asarray(self.wind.psd(comp, U, f), float) * chi2          # (n_f,)
+            Psi = L[:, None] * np.einsum("a,sam->sm", A[:, c], Tm)            # (n, m)
+            decay = self.wind.coherence.get(comp) if hasattr(self.wind, "coherence") else None
+            if not decay:
+                q = Psi.sum(axis=0)
+                out += S[:, None, None] * (q[:, None] * q[None, :])[None]
+                continue
+            Y = exponential_kernel_apply(x, float(decay) * f / U, Psi)        # (n_f, n, m)
+            out += S[:, None, None] * np.einsum("sm,fsk->fmk", Psi, Y)
+            self.n_factors += len(f)
+        return out
+
     def mean(self, U):
         """Mean nodal loads of the stations, shape (3 n_stations,), N and N m."""
         q = np.asarray(self.static.mean_load(self.air_density, float(U), self.width), float)
         return (self.stations.tributary[:, None] * q[None, :]).ravel()
+
+
+def exponential_kernel_apply(x, a, V):
+    """``R V`` with ``R_ij = exp(-a |x_i - x_j|)`` for each decay rate a.
+
+    Parameters
+    ----------
+    x : ndarray, shape (n,), increasing positions (m)
+    a : ndarray, shape (n_f,), decay rates (1/m)
+    V : ndarray, shape (n, m)
+
+    Returns
+    -------
+    ndarray, shape (n_f, n, m)
+    """
+    n = len(x)
+    rho = np.exp(-np.asarray(a, float)[:, None] * np.diff(x)[None, :])      # (n_f, n - 1)
+    F = np.empty((len(rho), n, V.shape[1]))
+    G = np.empty_like(F)
+    F[:, 0] = V[0]
+    for k in range(1, n):
+        F[:, k] = V[k] + rho[:, k - 1, None] * F[:, k - 1]
+    G[:, -1] = V[-1]
+    for k in range(n - 2, -1, -1):
+        G[:, k] = V[k] + rho[:, k, None] * G[:, k + 1]
+    return F + G - V[None]
