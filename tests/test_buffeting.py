@@ -101,8 +101,9 @@ def test_full_order_zero_aero_is_the_structural_response(still):
 
 @pytest.fixture(scope="module")
 def theodorsen():
-    """case1, 10 natural modes, Theodorsen derivatives, undamped."""
-    return fb.build_problem("case1", n_modes=10)
+    """case1, 10 natural modes, Theodorsen derivatives, 0.5 % damping (without,
+    the lateral modes, which no Theodorsen force reaches, are undamped)."""
+    return fb.build_problem("case1", n_modes=10).with_damping(0.005)
 
 
 def test_unbounded_as_the_flutter_speed_is_approached(theodorsen):
@@ -123,6 +124,16 @@ def test_unbounded_as_the_flutter_speed_is_approached(theodorsen):
     assert np.all(np.diff(rms[:4]) > 0)
     slope = np.polyfit(np.log(ucr - U), np.log(rms[:4]), 1)[0]
     assert -0.65 < slope < -0.35, slope
+
+
+def test_undamped_mode_is_not_answered():
+    """Undamped case 1: its lateral modes have neither structural nor aerodynamic
+    damping (no Theodorsen drag): unbounded resonance, NaN and a reason."""
+    p = fb.build_problem("case1", n_modes=4)
+    ds = buffeting(p, _coefficients(), WhiteWind(S0u=1.0), wind_speeds=[30.0])
+    assert not bool(ds.stable[0]) and np.isnan(ds.rms_displacement).all()
+    assert "S-L) has in-wind damping ratio" in str(ds.reason.values[0])
+    assert "undamped" in str(ds.reason.values[0])
 
 
 def test_round_trip_and_schema(tmp_path, still):
