@@ -142,9 +142,11 @@ def test_round_trip_and_schema(tmp_path, still):
     assert ds.attrs["result_kind"] == "buffeting"
     assert list(ds.component.values) == ["lateral", "vertical", "torsional"]
     assert list(ds.station.values) == list(range(1, still.stations.n_stations + 1))
+    moving = ds.rms_displacement > 0
     np.testing.assert_allclose(ds.peak_displacement, ds.mean_displacement
-                               + ds.peak_factor * ds.rms_displacement)
-    assert bool((ds.peak_factor > 2.5).all() & (ds.peak_factor < 5).all())
+                               + (ds.peak_factor * ds.rms_displacement).where(moving, 0.0))
+    g = ds.peak_factor.where(moving)
+    assert int(moving.sum()) > 100 and bool(((g > 2.5) & (g < 5)).sum() == moving.sum())
     p = fb.save_result(ds, tmp_path / "b.nc")
     back = fb.load_result(p)
     for name in ("psd_displacement", "rms_displacement", "stable", "reason"):

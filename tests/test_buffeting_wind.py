@@ -108,15 +108,16 @@ def test_full_order_against_multimode_case1():
     assert bool(a.grid_converged.all() & b.grid_converged.all())
 
 
+@pytest.mark.slow
 def test_full_order_against_multimode_humen():
-    """Humen with an assumed wind file, 12 natural modes against every DOF (whose
-    grid holds the natural modes up to 1.5 x the 12th); rtol 1e-2 to keep it short."""
+    """Humen with an assumed wind file, the 31 natural modes of the flutter band
+    against every DOF (1086; about 1400 sparse LUs: slow); rtol 1e-2."""
     case = fb.load_case("humen").with_wind(*load_wind_tables(HUMEN_WIND))
-    p = fb.build_problem(case, n_modes=12, damping_ratio=0.005)
+    p = fb.build_problem(case, damping_ratio=0.005)
     a = buffeting(p, case.static, case.wind, wind_speeds=[40.0], rtol=1e-2)
     b = buffeting(p, case.static, case.wind, solver="full-order", wind_speeds=[40.0],
                   rtol=1e-2)
-    for comp, tol in (("lateral", 2e-2), ("vertical", 2e-2), ("torsional", 5e-2)):
+    for comp, tol in (("lateral", 1e-2), ("vertical", 1e-2), ("torsional", 3e-2)):
         x = a.rms_displacement.sel(component=comp).values
         y = b.rms_displacement.sel(component=comp).values
         assert np.abs(x - y).max() <= tol * y.max(), comp

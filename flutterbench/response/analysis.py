@@ -140,7 +140,7 @@ def _grid_change(var_fine, var_coarse, width):
 
 
 def buffeting(problem, static, wind, *, solver="multimode", modes=None, wind_speeds,
-              rtol=1e-3, duration=600.0, progress=False, coherence_rtol=1e-8):
+              rtol=1e-3, duration=600.0, progress=False, coherence_rtol=1e-6):
     """Buffeting response of a problem's deck stations to turbulent wind.
 
     Parameters
@@ -164,7 +164,8 @@ def buffeting(problem, static, wind, *, solver="multimode", modes=None, wind_spe
     progress : bool
         A progress bar over the speeds.
     coherence_rtol : float
-        Accuracy of the coherence factors.
+        Accuracy of the coherence factors of the full-order loads (relative, spectral
+        norm; the modal loads use the exact kernel product).
 
     Returns
     -------

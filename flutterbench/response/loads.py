@@ -55,7 +55,7 @@ class StationLoads:
         Accuracy of the coherence factors (spectral norm, relative).
     """
 
-    def __init__(self, stations, static, wind, air_density, width, coherence_rtol=1e-8):
+    def __init__(self, stations, static, wind, air_density, width, coherence_rtol=1e-6):
         self.stations = stations
         self.static = static
         self.wind = wind
