@@ -124,7 +124,7 @@ class StationLoads:
                 out += S[:, None, None] * (q[:, None] * q[None, :])[None]
                 continue
             Y = exponential_kernel_apply(x, float(decay) * f / U, Psi)        # (n_f, n, m)
-            out += S[:, None, None] * np.einsum("sm,fsk->fmk", Psi, Y)
+            out += S[:, None, None] * np.matmul(Psi.T[None], Y)
             self.n_factors += len(f)
         return out
 
