@@ -40,7 +40,7 @@ from ..solvers.speeds import MAX_SWEEP_SPEED
 from .grid import FrequencyGrid, in_wind_modes
 from .loads import StationLoads
 from .operator import ModalOperator, PhysicalOperator
-from .result import COMPONENT_AXES, make_buffeting_result
+from .result import make_buffeting_result
 
 log = logging.getLogger(__name__)
 
@@ -212,6 +212,8 @@ def _buffeting(problem, static, wind, solver, modes, U, rtol, duration, progress
                                                  progress) as bar:
         for u in U:
             per_speed.append(_one_speed(ev, peaks, u, ucr, rtol, grids))
+            log.info("buffeting U = %g m/s: %s", u, "stable, %d frequencies" % len(
+                per_speed[-1]["f"]) if per_speed[-1]["stable"] else per_speed[-1]["reason"])
             if bar is not None:
                 bar.update(1)
     # the union grid: every speed's PSD there (the stored frequency), RMS its integral

@@ -141,29 +141,6 @@ def power_tail(f, S):
     return np.where(S2 > 0, tail, 0.0)
 
 
-def trapezoid_variance(f, S):
-    """``int_0^f_hi S df`` by the trapezoidal rule in f plus ``S(f_0) f_0`` below the
-    grid and the power-law tail above (for spectra on any grid, e.g. the union
-    of several speeds' grids).
-
-    Parameters
-    ----------
-    f : ndarray, shape (n_f,), Hz, increasing
-    S : ndarray, shape (..., n_f)
-
-    Returns
-    -------
-    ndarray, shape (...)
-    """
-    return np.trapezoid(S, f, axis=-1) + S[..., 0] * f[0] + power_tail(f, S)
-
-
-def spectral_moment(f, S, k):
-    """``int f^k S df`` (trapezoid plus the flat part below the grid), shape (...)."""
-    fk = f**k
-    return np.trapezoid(S * fk, f, axis=-1) + S[..., 0] * fk[0] * f[0] / (k + 1)
-
-
 def davenport_peak_factor(nu, duration):
     """Davenport's peak factor ``sqrt(2 ln(nu T)) + 0.5772 / sqrt(2 ln(nu T))``.
 

@@ -26,7 +26,6 @@ Neither writes its own self-excited matrices: the modal one takes
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..problem import damping_operator
@@ -115,7 +114,3 @@ class PhysicalOperator:
         lu = spla.splu(A, permc_spec="COLAMD")
         self.n_factorizations += 1
         return lu.solve(np.asarray(F, complex))
-
-    def static(self, F):
-        """``K^-1 F`` (the structure's stiffness, no wind), shape of F."""
-        return spla.spsolve(sp.csc_matrix(self.basis.K), F)
