@@ -96,10 +96,11 @@ def buffet(case, solver="multimode", modes=None, *, wind_speeds, static=None, wi
 
     Parameters
     ----------
-    case : Case, str or Path
+    case : Case, str, Path or FlutterProblem
         A case with ``[static]`` and ``[wind]`` tables (a built-in name or a
         TOML path; see :func:`flutterbench.cases.load_wind_tables` to add
-        them to a built-in case).
+        them to a built-in case), or an already built problem (then
+        ``static`` and ``wind`` are required and no problem options).
     solver : {'multimode', 'full-order'}
     modes : int or sequence of int, optional
         multimode: the basis (the first n natural modes or 1-based numbers).
@@ -117,7 +118,15 @@ def buffet(case, solver="multimode", modes=None, *, wind_speeds, static=None, wi
         ``attrs['result_kind'] == 'buffeting'`` (see :mod:`flutterbench.response.result`).
     """
     from .cases import Case, get_case, require_wind_tables
+    from .problem import FlutterProblem
     from .response import buffeting
+    if isinstance(case, FlutterProblem):
+        popts = [k for k in options if k in _problem_options()]
+        if popts:
+            raise InputTypeError(f"problem options ({', '.join(popts)}) need a case, not an "
+                                 f"already built FlutterProblem")
+        return buffeting(case, static, wind, solver=solver, modes=modes,
+                         wind_speeds=wind_speeds, **options)
     if not isinstance(case, Case):
         case = get_case(case)
     case = case.with_wind(static=static, wind=wind)
