@@ -34,6 +34,19 @@ def test_exponential_kernel_product_is_exact():
         np.testing.assert_allclose(Y[k], R @ V, rtol=1e-12, atol=1e-12)
 
 
+def test_batched_kernel_product_matches_the_wind_layer():
+    """The response layer's product, batched over frequencies, against the wind
+    layer's one-frequency WindField.coherence_product."""
+    case = fb.load_case(EXAMPLE)
+    x = np.linspace(0.0, 300.0, 31)
+    V = np.random.default_rng(1).normal(size=(31, 3))
+    f = np.array([0.01, 0.2, 1.5])
+    Y = exponential_kernel_apply(x, case.wind.coherence["w"] * f / 40.0, V)
+    for k, fk in enumerate(f):
+        np.testing.assert_allclose(Y[k], case.wind.coherence_product("w", 40.0, fk, x, V),
+                                   rtol=1e-12, atol=1e-12)
+
+
 def test_modal_spectra_match_the_low_rank_factor():
     """The modal load spectra (two recursions) against T Phi^T Z Z^T T Phi with the
     wind layer's coherence factor Z."""

@@ -137,6 +137,10 @@ class StationLoads:
 def exponential_kernel_apply(x, a, V):
     """``R V`` with ``R_ij = exp(-a |x_i - x_j|)`` for each decay rate a.
 
+    The recursions of :func:`flutterbench.wind.spectra.coherence_product`,
+    batched over many frequencies (one pass over the stations for all of
+    them: the modal response evaluates hundreds of frequencies at once).
+
     Parameters
     ----------
     x : ndarray, shape (n,), increasing positions (m)
