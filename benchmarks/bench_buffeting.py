@@ -1,6 +1,7 @@
 """Buffeting response: cost of the modal and full-order responses.
 
-    python3 benchmarks/bench_buffeting.py [--repeat 3] [--no-full-order]
+    python3 benchmarks/bench_buffeting.py [--repeat 3] [--no-full-order] [--no-modal]
+                                          [--full-order-rtol 1e-3]
 
 Prints (wall-clock, this machine, one BLAS thread):
 
@@ -106,15 +107,16 @@ def modal_benchmark(repeat):
     return t, t_loop, t_dense
 
 
-def full_order_benchmark():
+def full_order_benchmark(rtol):
     case = family_case("humen", 4).with_wind(*load_wind_tables(WIND))
     problem = fb.build_problem(case, n_modes=20, damping_ratio=0.005)
     print(f"full-order: Humen x4, {problem.system.n_dofs} DOFs, "
-          f"{problem.stations.n_stations} stations, 20 natural modes, U = 40 m/s")
+          f"{problem.stations.n_stations} stations, 20 natural modes, U = 40 m/s, rtol {rtol:g}")
     out = {}
     for solver in ("multimode", "full-order"):
         t0 = time.perf_counter()
-        ds = buffeting(problem, case.static, case.wind, solver=solver, wind_speeds=[40.0])
+        ds = buffeting(problem, case.static, case.wind, solver=solver, wind_speeds=[40.0],
+                       rtol=rtol)
         out[solver] = (time.perf_counter() - t0, ds)
         print(f"  {solver}: {out[solver][0]:.2f} s, {ds.sizes['frequency']} frequencies, "
               f"factorizations {ds.attrs.get('count_factorizations', '-')}, grid change "
@@ -132,11 +134,15 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--no-full-order", action="store_true")
+    ap.add_argument("--full-order-rtol", type=float, default=1e-3,
+                    help="grid convergence of the Humen x4 comparison (default 1e-3)")
+    ap.add_argument("--no-modal", action="store_true")
     args = ap.parse_args(argv)
     print(f"load average at start: {os.getloadavg()[0]:.1f} (2 cores)")
-    modal_benchmark(args.repeat)
+    if not args.no_modal:
+        modal_benchmark(args.repeat)
     if not args.no_full_order:
-        full_order_benchmark()
+        full_order_benchmark(args.full_order_rtol)
     print(f"load average at end: {os.getloadavg()[0]:.1f}")
 
 
