@@ -12,9 +12,8 @@ import inspect
 
 from .errors import InputTypeError, did_you_mean
 
-__all__ = ["build_problem", "list_cases", "list_solvers", "load_case", "load_result",
-           "save_result", "solve"]
-__all__ += ["plot"]
+__all__ = ["buffet", "build_problem", "list_cases", "list_solvers", "load_case", "load_result",
+           "plot", "save_result", "solve"]
 
 
 def load_case(name_or_path):
@@ -108,3 +107,51 @@ def plot(result, *, k_method=False, stations=None, speed=None, title=None):
     """
     from .plots import plot as _plot
     return _plot(result, k_method=k_method, stations=stations, speed=speed, title=title)
+
+
+def buffet(case, solver="multimode", modes=None, *, wind_speeds, static=None, wind=None,
+           **options):
+    """Buffeting response of a case to turbulent wind (:func:`flutterbench.response.buffeting`).
+
+    Parameters
+    ----------
+    case : Case, str, Path or FlutterProblem
+        A case with ``[static]`` and ``[wind]`` tables (a built-in name or a
+        TOML path; see :func:`flutterbench.cases.load_wind_tables` to add
+        them to a built-in case), or an already built problem (then
+        ``static`` and ``wind`` are required and no problem options).
+    solver : {'multimode', 'full-order'}
+    modes : int or sequence of int, optional
+        multimode: the basis (the first n natural modes or 1-based numbers).
+    wind_speeds : array_like, shape (n,), m s-1
+    static, wind : StaticCoefficients, WindField, optional
+        Override the case's tables.
+    **options
+        Options of the problem (those of :func:`flutterbench.cases.build_problem`,
+        e.g. ``damping_ratio``, ``derivatives``) and of the response
+        (``rtol``, ``duration``, ``progress``, ``coherence_rtol``).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``attrs['result_kind'] == 'buffeting'`` (see :mod:`flutterbench.response.result`).
+    """
+    from .cases import Case, get_case, require_wind_tables
+    from .problem import FlutterProblem
+    from .response import buffeting
+    if isinstance(case, FlutterProblem):
+        popts = [k for k in options if k in _problem_options()]
+        if popts:
+            raise InputTypeError(f"problem options ({', '.join(popts)}) need a case, not an "
+                                 f"already built FlutterProblem")
+        return buffeting(case, static, wind, solver=solver, modes=modes,
+                         wind_speeds=wind_speeds, **options)
+    if not isinstance(case, Case):
+        case = get_case(case)
+    case = case.with_wind(static=static, wind=wind)
+    static, wind = require_wind_tables(case)
+    names = _problem_options()
+    popts = {k: options.pop(k) for k in list(options) if k in names}
+    problem = build_problem(case, **popts)
+    return buffeting(problem, static, wind, solver=solver, modes=modes,
+                     wind_speeds=wind_speeds, **options)

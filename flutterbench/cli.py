@@ -146,8 +146,7 @@ def _modes_text(case, modes, rows):
 
 
 # modules whose import registers further sub-commands
-_COMMAND_MODULES = ("cli_solve", "cli_model", "cli_study",
-                    "cli_plot")
+_COMMAND_MODULES = ("cli_solve", "cli_model", "cli_study", "cli_plot", "cli_buffet")
 
 
 def build_parser():
