@@ -6,6 +6,11 @@ aeroelastic matrices ``Phi^T Kae Phi``, ``Phi^T Cae Phi``: dense and small,
 all 2m eigenvalues at once.  :meth:`ModalBasis.reduced_model` gives the same
 projection as the :class:`~.ksearch.ReducedModel` of the K-search.  The
 full-order counterpart is :class:`.physical.PhysicalBasis`.
+
+With ``residual`` (:func:`.residual.residual_vectors`) the basis is enlarged
+by static residual vectors, M-orthonormal and K-orthogonal to the natural
+modes and to each other, so the projection keeps M = I and a diagonal K;
+they sit after the natural modes, and no result column starts from them.
 """
 from __future__ import annotations
 
@@ -29,11 +34,21 @@ class ModalBasis:
     natural : Modes, optional
         The natural modes to choose from (default: ``problem.modes``; the
         certificate passes an enlarged set).
+    residual : ResidualVectors, optional
+        Static residual vectors appended after the natural modes
+        (:mod:`.residual`).
+
+    Attributes
+    ----------
+    m : int
+        Coordinates of the basis (natural modes plus residual vectors).
+    n_natural : int
+        Natural modes in it (coordinates ``0 .. n_natural - 1``).
     """
 
     kind = "modal"
 
-    def __init__(self, problem: FlutterProblem, indices=None, natural=None):
+    def __init__(self, problem: FlutterProblem, indices=None, natural=None, residual=None):
         natural = problem.modes if natural is None else natural
         if isinstance(indices, (int, np.integer)) and not isinstance(indices, bool):
             indices = range(int(indices))      # the first n natural modes
@@ -41,15 +56,20 @@ class ModalBasis:
         if not idx or min(idx) < 0 or max(idx) >= natural.n_modes:
             raise ValueError(f"modal basis: mode indices must be in 0..{natural.n_modes - 1}, "
                              f"got {indices!r}")
-        m = len(idx)
         self.problem = problem
         self.natural = natural
         self.indices = idx
         self._position = {j: k for k, j in enumerate(idx)}
-        self.m = m
-        self.dim = m
+        self.n_natural = len(idx)
+        self.residual = residual
         self.Phi = natural.shapes[:, idx]
         self.omega0 = natural.omega[idx]
+        if residual is not None and residual.n_vectors:
+            self.Phi = np.hstack([self.Phi, residual.shapes])
+            self.omega0 = np.concatenate([self.omega0, residual.omega])
+        m = self.Phi.shape[1]
+        self.m = m
+        self.dim = m
         self.M = np.eye(m)
         self.K = np.diag(self.omega0**2)
         self.patterns = problem.aero.projected_patterns(self.Phi)

@@ -5,9 +5,11 @@ from dataclasses import dataclass
 
 from ..base import choice, number
 from ..energy import energy_shares
+from ..estimates import default_wind_speeds
 from ..reduced_frequency import Reduced, ReducedFrequencySolver
 from ..registry import register
 from .modal import ModalBasis
+from .residual import check_residual, residual_vectors
 from .iteration import FrequencyIteration
 from .tracking import IterationOptions
 
@@ -21,6 +23,7 @@ class _Context:
     n_k: int
     opts: IterationOptions
     energy: object
+    residual: str = "none"
 
 
 @register
@@ -33,6 +36,9 @@ class MultimodeSolver(ReducedFrequencySolver, FrequencyIteration):
     K = B w / U of :class:`~..reduced_frequency.ReducedFrequencySolver`;
     ``'iteration'`` is the full-order procedure (frequency iteration per mode
     and speed) on the modal basis (:class:`.iteration.FrequencyIteration`).
+    ``residual='static'`` adds the static residual vectors of the basis
+    (:mod:`.residual`); result columns, labels and the default speeds stay
+    those of the natural modes.
     """
 
     name = "multimode"
@@ -42,7 +48,7 @@ class MultimodeSolver(ReducedFrequencySolver, FrequencyIteration):
     default_modes = "basis"
 
     def _setup(self, problem, modes, *, algorithm="k-search", n_k=300, tol=1e-8, max_iter=50,
-               min_correlation=0.9):
+               min_correlation=0.9, residual="none"):
         """Options.
 
         Parameters
@@ -55,23 +61,51 @@ class MultimodeSolver(ReducedFrequencySolver, FrequencyIteration):
             finding between them.
         tol, max_iter, min_correlation :
             As for ``full-order`` (``iteration``).
+        residual : {'none', 'static'}
+            ``static``: enlarge the basis with the static responses of the
+            left-out modes to the self-excited loads of the retained ones
+            (:mod:`.residual`; needs the physical K and M).  The result
+            records ``residual_vectors`` and ``residual_estimate``.
         """
         choice("algorithm", algorithm, ALGORITHMS)
+        check_residual(residual, problem)
         opts = IterationOptions(tol=number("tol", tol, 0, strict=True),
                                 max_iter=number("max_iter", max_iter, 0, strict=True,
                                                 integer=True),
                                 min_correlation=float(min_correlation))
         basis = ModalBasis(problem, modes)
         return _Context(basis, algorithm, number("n_k", n_k, 0, strict=True, integer=True), opts,
-                        energy_shares(problem.system, basis.Phi))
+                        energy_shares(problem.system, basis.Phi), residual)
+
+    def _add_residual(self, ctx, job):
+        """Enlarge the basis with its static residual vectors (loads weighted at
+        the top of the searched speeds); their count and estimate, as attributes."""
+        b = ctx.basis
+        U = job.wind_speeds
+        top = float(U.max()) if U.max() > 0 else float(default_wind_speeds(job.problem)[-1])
+        res = residual_vectors(job.problem, b.Phi, b.omega0, top)
+        ctx.basis = ModalBasis(job.problem, b.indices, b.natural, residual=res)
+        ctx.energy = energy_shares(job.problem.system, ctx.basis.Phi)
+        return {"residual_vectors": res.n_vectors, "residual_estimate": res.estimate,
+                "residual_estimate_after": res.dropped,
+                "residual_candidates": res.n_candidates,
+                "residual_note": ("static residual vectors K^-1 F of the self-excited loads "
+                                  "of the natural modes, M- and K-orthogonal to them; "
+                                  "estimates: largest dimensionless quasi-static change of "
+                                  "w^2 from the left-out modes, before and after the "
+                                  "correction")}
 
     # -------------------------------------------------- algorithm dispatch
     def _compute(self, ctx, job):
+        if ctx.algorithm == "iteration" and job.critical_only:
+            raise ValueError("critical_only=True needs algorithm='k-search'")
+        extra = self._add_residual(ctx, job) if ctx.residual == "static" else {}
         if ctx.algorithm == "iteration":
-            if job.critical_only:
-                raise ValueError("critical_only=True needs algorithm='k-search'")
-            return FrequencyIteration._compute(self, ctx, job)
-        return ReducedFrequencySolver._compute(self, ctx, job)
+            out = FrequencyIteration._compute(self, ctx, job)
+        else:
+            out = ReducedFrequencySolver._compute(self, ctx, job)
+        out.attrs.update(extra)
+        return out
 
     def _shows_progress(self, ctx):
         return ctx.algorithm == "iteration"
@@ -84,7 +118,7 @@ class MultimodeSolver(ReducedFrequencySolver, FrequencyIteration):
     # -------------------------------------------------- k-search hook
     def _reduced_model(self, ctx, job):
         b = ctx.basis
-        return Reduced(b.reduced_model(), b.Phi, list(range(b.m)), ctx.n_k, ctx.energy)
+        return Reduced(b.reduced_model(), b.Phi, list(range(b.n_natural)), ctx.n_k, ctx.energy)
 
     def _counters(self, ctx):
         return {"eigen_solves": ctx.basis.n_solves}
