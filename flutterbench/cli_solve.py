@@ -79,6 +79,9 @@ def _solve(p):
                    help="compute only the critical point (full-order: modal estimate, Newton "
                         "flutter point and a two-speed bracket; multimode, two-mode: the K-search "
                         "without its per-speed table)")
+    p.add_argument("--residual", choices=("none", "static"), default=None,
+                   help="multimode: 'static' adds the static residual vectors of the left-out "
+                        "modes to the basis (needs the physical K and M; default none)")
 
     def run(args):
         from .results import save_result, summary
@@ -89,6 +92,9 @@ def _solve(p):
             able = [k for k, v in available_solvers().items() if v.supports_critical_only()]
             raise UsageError(f"--critical-only: solver {solver.name!r} has no critical-only "
                              f"mode (solvers that have one: {', '.join(able)})")
+        if args.residual is not None and "residual" not in solver.own_options():
+            raise UsageError(f"--residual: solver {solver.name!r} has no residual option "
+                             f"(multimode has)")
         if args.output:
             check_output(args.output)
         speeds = parse_speeds(args.speeds) if args.speeds else None
@@ -140,6 +146,8 @@ def _solve(p):
             opts["critical_only"] = True
         if args.no_certificate:
             opts["certify"] = False
+        if args.residual is not None:
+            opts["residual"] = args.residual
         opts["progress"] = not (args.no_progress or args.json)
         ds = solver.run(problem, **opts)
         if args.output:
@@ -148,6 +156,9 @@ def _solve(p):
         n_fb = int(ds.attrs.get("count_newton_fallbacks", 0))
         if n_fb:
             s["newton_fallbacks"] = n_fb
+        if "residual_vectors" in ds.attrs:
+            s["residual_vectors"] = int(ds.attrs["residual_vectors"])
+            s["residual_estimate"] = float(ds.attrs["residual_estimate"])
         if args.json:
             print(json.dumps(s))
             return 0
@@ -167,6 +178,10 @@ def _solve(p):
               + (f" [basis: {ds.attrs['certificate_basis']}; speeds "
                  f"{ds.attrs['certificate_speed_range']}]" if "certificate_basis" in ds.attrs
                  else ""))
+        if "residual_vectors" in ds.attrs:
+            print(f"residual correction: {ds.attrs['residual_vectors']} static vectors added "
+                  f"(estimate {ds.attrs['residual_estimate']:.3g} before, "
+                  f"{ds.attrs['residual_estimate_after']:.3g} after)")
         if ds.attrs.get("fallbacks"):
             print(f"warning: {ds.attrs['fallbacks']} (slower than the fast path)")
         if not s["converged"]:

@@ -48,9 +48,12 @@ from ...aero.matrices import derivative_layout
 
 #: the residual options of multimode
 RESIDUAL_CHOICES = ("none", "static")
-#: directions of the residual loads whose share of the largest one (s_i / s_1)
-#: is below this are dropped, and the dropped ones together carry at most this
-RESIDUAL_RTOL = 1e-2
+#: the dropped directions of the residual loads together carry at most this
+#: share of the largest one (sum_{i>r} s_i <= RESIDUAL_RTOL s_1).  Measured
+#: (critical speed against full-order): 1e-2 kept too few on clamped random
+#: decks of 3-6 modes (1.8x better only), 3e-3 and below 1e3x there; humen
+#: 12 vectors (3e-8), 1e-3 15 (1e-7), each vector costing (m + r)^3 per K
+RESIDUAL_RTOL = 3e-3
 #: relative round-off floor of the Gram eigenvalues (s_i / s_1)
 _ROUND_OFF = 1e-13
 
