@@ -33,7 +33,7 @@ import numpy as np
 from .spec import SAMPLE_KEYS, StudySpec
 
 #: grid keys that are solver options rather than problem parameters
-SOLVER_GRID_KEYS = ("modes",)
+SOLVER_GRID_KEYS = ("modes", "residual")
 
 
 def sample_seeds(n: int, seed: int) -> np.ndarray:
@@ -82,9 +82,13 @@ def _case_digest(case: str) -> str:
 
 def inactive_dims(spec: StudySpec, solver: str) -> tuple:
     """Grid dimensions a solver's result does not depend on (a solver option
-    fixed in ``[options.SOLVER]`` overrides the grid key of the same name)."""
+    fixed in ``[options.SOLVER]`` overrides the grid key of the same name; a
+    solver without that option, e.g. full-order for ``residual``, ignores it)."""
+    from ..solvers import get_solver
     fixed = spec.options.get(solver, {})
-    return tuple(k for k in SOLVER_GRID_KEYS if k in spec.grid and k in fixed)
+    names = get_solver(solver).option_names()
+    return tuple(k for k in SOLVER_GRID_KEYS
+                 if k in spec.grid and (k in fixed or k not in names))
 
 
 def source_index(spec: StudySpec) -> np.ndarray:
@@ -150,6 +154,8 @@ def tasks(spec: StudySpec, skip=()):
     sample_names = list(spec.sample.scale) if spec.sample else []
     per_case = {}                      # case -> (content digest, nominal damping)
     per_solver = {s: solver_options(spec, s) for s in spec.solvers}
+    from ..solvers import get_solver
+    per_solver_names = {s: get_solver(s).option_names() for s in spec.solvers}
     speeds = None if spec.speeds is None else [float(u) for u in spec.speeds]
     for flat, cell in enumerate(itertools.product(*(range(n) for n in shape))):
         if src[flat] != flat or flat in skip:
@@ -166,6 +172,10 @@ def tasks(spec: StudySpec, skip=()):
         if "modes" in values:
             m = values.pop("modes")
             opts.setdefault("modes", m)
+        if "residual" in values:
+            r = values.pop("residual")
+            if "residual" in per_solver_names[solver]:
+                opts.setdefault("residual", r)
         damping = values.pop("damping", nominal)
         variant = {"stiffness": values.pop("stiffness_scale", 1.0),
                    "mass": values.pop("mass_scale", 1.0),

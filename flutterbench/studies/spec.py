@@ -16,7 +16,9 @@ a full-factorial ``[grid]`` of parameters and an optional Monte Carlo
 
     [grid]                         # every key becomes a dimension of the output
     damping = [0.0, 0.005]         # also: air_density, modes, formulation, case,
-                                   # stiffness_scale, mass_scale, derivative_scale.A2 ...
+                                   # stiffness_scale, mass_scale, derivative_scale.A2 ...,
+                                   # residual = ["none", "static"] (multimode's option;
+                                   # the other solvers solve once for both)
 
     [options.multimode]            # fixed options of one solver (optional)
     n_k = 300
@@ -57,7 +59,7 @@ _TOP_OPTIONAL = ("name", "description", "case", "speeds", "n_modes", "damping", 
                  "options", "sample")
 #: grid keys besides ``derivative_scale.<NAME>``
 GRID_KEYS = ("case", "damping", "air_density", "modes", "formulation", "stiffness_scale",
-             "mass_scale")
+             "mass_scale", "residual")
 #: quantities a Monte Carlo sample can perturb (in the order of the drawn normals)
 SAMPLE_KEYS = ("stiffness", "mass", "damping") + DERIVATIVE_NAMES
 FORMULATIONS = ("lumped", "consistent")
@@ -357,6 +359,16 @@ def _grid_values(f, key, values, base, solvers) -> tuple:
             if solver.max_modes is not None and max(out) > solver.max_modes:
                 raise f.error(f"{name}: solver {s!r} uses at most {solver.max_modes} modes "
                               f"(fix its modes in [options.{s}])")
+    elif key == "residual":
+        from ..solvers import get_solver
+        from ..solvers.frequency.residual import RESIDUAL_CHOICES
+        if not all(isinstance(v, str) and v in RESIDUAL_CHOICES for v in values):
+            raise f.error(f"{name} values must be one of {', '.join(RESIDUAL_CHOICES)}, "
+                          f"got {values!r}")
+        if not any("residual" in get_solver(s).own_options() for s in solvers):
+            raise f.error(f"{name}: none of the solvers ({', '.join(solvers)}) has a "
+                          f"'residual' option (multimode has)")
+        out = tuple(values)
     elif key == "formulation":
         for v in values:
             if v not in FORMULATIONS:

@@ -2,7 +2,8 @@
 (for tests and smoke runs) and the figures drawn from its output.
 
 - ``modes-convergence``: multimode against full-order as the number of modes
-  grows from 2 to 40, on case1, dongting and humen (:mod:`.modes_convergence`).
+  grows from 2 to 40, with and without the static residual correction, on
+  case1, dongting and humen (:mod:`.modes_convergence`).
 - ``derivative-uncertainty``: Monte Carlo on humen with perturbed flutter
   derivatives and damping: histogram, empirical CDF and probability of
   flutter against wind speed (:mod:`.uncertainty`).
@@ -52,7 +53,7 @@ BUILTIN = {
         "modes-convergence",
         "multimode error against full-order, 2 to 40 modes, case1, dongting, humen",
         quick={"grid": {"case": ["case1", "dongting", "humen"],
-                        "modes": [2, 8, 12, 16]}},
+                        "modes": [2, 8, 12, 16], "residual": ["none", "static"]}},
         figures=_modes_figures),
     "derivative-uncertainty": BuiltinStudy(
         "derivative-uncertainty",

@@ -6,6 +6,11 @@ For each case, the relative error of multimode's critical wind speed with an
 the smallest ``m`` of the grid from which on every basis finds flutter within
 ``tol`` (default 1 %) of full-order.  A basis that finds no flutter in the
 range, or the flutter of another mode, shows as such.
+
+With a ``residual`` dimension (``[grid] residual = ["none", "static"]``)
+every multimode basis is solved with and without the static residual
+correction (:mod:`flutterbench.solvers.frequency.residual`): rows, curves
+(dashed: corrected) and ``modes_needed`` per residual setting.
 """
 from __future__ import annotations
 
@@ -16,27 +21,43 @@ import numpy as np
 TOL = 0.01
 
 
+def residuals(ds) -> list:
+    """The residual settings of a study (``["none"]`` without that dimension)."""
+    return [str(r) for r in ds["residual"].values] if "residual" in ds.dims else ["none"]
+
+
 def convergence_rows(ds) -> list:
-    """One dict per (case, modes): multimode and full-order values and the error."""
+    """One dict per (case, residual, modes): multimode and full-order values
+    and the error."""
     rows = []
+    has_res = "residual" in ds.dims
     for case in ds["case"].values:
         fo = ds.sel(solver="full-order", case=case).isel(modes=0)
+        if has_res:
+            fo = fo.isel(residual=0)          # full-order has no residual option
         ufo = float(fo["critical_wind_speed"])
-        for m in ds["modes"].values:
-            mm = ds.sel(solver="multimode", case=case, modes=m)
-            u = float(mm["critical_wind_speed"])
-            rows.append({"case": str(case), "modes": int(m), "multimode_m_s": u,
-                         "multimode_mode": int(mm["critical_mode"]),
-                         "multimode_status": str(mm["status"].item()),
-                         "full_order_m_s": ufo, "full_order_mode": int(fo["critical_mode"]),
-                         "relative_error": (u - ufo) / ufo if np.isfinite(u + ufo) else np.nan})
+        for res in residuals(ds):
+            for m in ds["modes"].values:
+                mm = ds.sel(solver="multimode", case=case, modes=m)
+                if has_res:
+                    mm = mm.sel(residual=res)
+                u = float(mm["critical_wind_speed"])
+                rows.append({"case": str(case), "residual": res, "modes": int(m),
+                             "multimode_m_s": u,
+                             "multimode_mode": int(mm["critical_mode"]),
+                             "multimode_status": str(mm["status"].item()),
+                             "full_order_m_s": ufo,
+                             "full_order_mode": int(fo["critical_mode"]),
+                             "relative_error": ((u - ufo) / ufo if np.isfinite(u + ufo)
+                                                else np.nan)})
     return rows
 
 
-def modes_needed(rows, case, tol=TOL):
+def modes_needed(rows, case, tol=TOL, residual="none"):
     """Smallest m from which on every basis of the grid is within ``tol``
     (None if even the largest is not)."""
-    r = sorted((x for x in rows if x["case"] == case), key=lambda x: x["modes"])
+    r = sorted((x for x in rows if x["case"] == case and x["residual"] == residual),
+               key=lambda x: x["modes"])
     need = None
     for x in reversed(r):
         if np.isfinite(x["relative_error"]) and abs(x["relative_error"]) < tol:
@@ -44,6 +65,40 @@ def modes_needed(rows, case, tol=TOL):
         else:
             break
     return need
+
+
+def _curves(ax1, ax2, rows, case, res, k, color, style, tol):
+    """The two panels' curves of one case and residual setting."""
+    r = [x for x in rows if x["case"] == case and x["residual"] == res]
+    m = np.array([x["modes"] for x in r])
+    ratio = np.array([x["multimode_m_s"] / x["full_order_m_s"] for x in r])
+    err = np.abs([x["relative_error"] for x in r])
+    ufo, mode = r[0]["full_order_m_s"], r[0]["full_order_mode"]
+    tag = "" if res == "none" else f", residual {res}"
+    ax1.plot(m, ratio, style, ms=3, color=color,
+             label=f"{case}{tag} (full-order {ufo:.1f} m/s, mode {mode})")
+    ax2.semilogy(m, np.where(np.isnan(err) | (err > 0), err, 1e-16), style, ms=3,
+                 color=color, label=f"{case}{tag}")
+    miss = ~np.isfinite(ratio)
+    if miss.any():
+        ax1.plot(m[miss], np.full(miss.sum(), 0.5 + 0.04 * k), "x", color=color, ms=7)
+        ax2.plot(m[miss], np.full(miss.sum(), 1.5 * 1.4 ** k), "x", color=color, ms=7)
+    wrong = np.array([x["multimode_mode"] != mode and np.isfinite(x["multimode_m_s"])
+                      for x in r])
+    if wrong.any():
+        ax1.plot(m[wrong], ratio[wrong], "s", mfc="none", color=color, ms=8)
+    if res != "none":
+        return
+    need = modes_needed(rows, case, tol)
+    if need is not None:
+        ax2.axvline(need, color=color, ls=":", lw=1)
+        ax2.annotate(f"{case}: {need} modes", (need, tol), xytext=(3, -12 - 12 * k),
+                     textcoords="offset points", color=color, fontsize=8)
+    if case == "humen" and need is not None:
+        ax1.axvline(mode, color=color, ls="--", lw=0.8)
+        ax1.annotate(f"humen flutters in natural mode {mode}:\nmultimode needs "
+                     f">= {need} modes", (mode, 1.0), xytext=(6, 30),
+                     textcoords="offset points", color=color, fontsize=8)
 
 
 def figure(ds, tol=TOL):
@@ -54,38 +109,11 @@ def figure(ds, tol=TOL):
     fig = Figure(figsize=(11, 4.6), layout="constrained")
     ax1, ax2 = fig.subplots(1, 2)
     colors = dict(zip(cases, ("C0", "C1", "C2", "C3", "C4", "C5")))
+    styles = {"none": "o-", "static": "s--"}
     for case in cases:
-        r = [x for x in rows if x["case"] == case]
-        m = np.array([x["modes"] for x in r])
-        ratio = np.array([x["multimode_m_s"] / x["full_order_m_s"] for x in r])
-        err = np.abs([x["relative_error"] for x in r])
-        ufo, mode = r[0]["full_order_m_s"], r[0]["full_order_mode"]
-        lab = f"{case} (full-order {ufo:.1f} m/s, mode {mode})"
-        ax1.plot(m, ratio, "o-", ms=3, color=colors[case], label=lab)
-        k = cases.index(case)
-        ax2.semilogy(m, np.where(np.isnan(err) | (err > 0), err, 1e-16), "o-", ms=3,
-                     color=colors[case],
-                     label=case)
-        miss = ~np.isfinite(ratio)
-        if miss.any():
-            ax1.plot(m[miss], np.full(miss.sum(), 0.5 + 0.04 * k), "x", color=colors[case],
-                     ms=7)
-            ax2.plot(m[miss], np.full(miss.sum(), 1.5 * 1.4 ** k), "x", color=colors[case],
-                     ms=7)
-        wrong = np.array([x["multimode_mode"] != mode and np.isfinite(x["multimode_m_s"])
-                          for x in r])
-        if wrong.any():
-            ax1.plot(m[wrong], ratio[wrong], "s", mfc="none", color=colors[case], ms=8)
-        need = modes_needed(rows, case, tol)
-        if need is not None:
-            ax2.axvline(need, color=colors[case], ls=":", lw=1)
-            ax2.annotate(f"{case}: {need} modes", (need, tol), xytext=(3, -12 - 12 * k),
-                         textcoords="offset points", color=colors[case], fontsize=8)
-        if case == "humen" and need is not None:
-            ax1.axvline(mode, color=colors[case], ls="--", lw=0.8)
-            ax1.annotate(f"humen flutters in natural mode {mode}:\nmultimode needs "
-                         f">= {need} modes", (mode, 1.0), xytext=(6, 30),
-                         textcoords="offset points", color=colors[case], fontsize=8)
+        for res in residuals(ds):
+            _curves(ax1, ax2, rows, case, res, cases.index(case), colors[case],
+                    styles.get(res, "o:"), tol)
     ax1.axhline(1.0, color="0.5", lw=0.7)
     ax1.set_xlabel("modes in the multimode basis m")
     ax1.set_ylabel("U_cr multimode / U_cr full-order")
@@ -120,11 +148,17 @@ def write_outputs(ds, out_dir, stem, tol=TOL) -> list:
 
 
 def summary(ds, tol=TOL) -> dict:
-    """Case -> (full-order U_cr, mode, modes needed for ``tol``)."""
+    """Case -> (full-order U_cr, mode, modes needed for ``tol``; with a
+    residual dimension also ``modes_needed_<residual>`` for the others)."""
     rows = convergence_rows(ds)
-    return {str(c): {"full_order_m_s": next(r["full_order_m_s"] for r in rows
-                                            if r["case"] == c),
-                     "full_order_mode": next(r["full_order_mode"] for r in rows
-                                             if r["case"] == c),
-                     "modes_needed": modes_needed(rows, str(c), tol)}
-            for c in ds["case"].values}
+    out = {}
+    for c in ds["case"].values:
+        c = str(c)
+        first = next(r for r in rows if r["case"] == c)
+        out[c] = {"full_order_m_s": first["full_order_m_s"],
+                  "full_order_mode": first["full_order_mode"],
+                  "modes_needed": modes_needed(rows, c, tol)}
+        for res in residuals(ds):
+            if res != "none":
+                out[c][f"modes_needed_{res}"] = modes_needed(rows, c, tol, res)
+    return out
