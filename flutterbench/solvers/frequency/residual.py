@@ -16,11 +16,13 @@ responses for every active pattern, its transpose (the loads of the left
 eigenvectors) and every retained mode with one sparse factorization of K,
 then works on them densely:
 
-- the columns are weighted by ``w_j |d_K + i d_C|`` at ``K_j = B w_j / U``
-  (w_j the retained mode's frequency, U the top of the searched speeds), so
-  that the K-norm Gram matrix ``W = F^T G_r F`` is the dimensionless
-  quasi-static change of ``w^2`` each unit combination of loads makes
-  (``delta = w^2 q^T Phi^T A^T G_r A Phi q``, q mass-normalised);
+- the columns are weighted by ``w_r |d_K + i d_C|`` at ``K_r = B w_r / U``
+  (w_r the first torsional frequency, near which bridge decks flutter; U the
+  top of the searched speeds, where the loads are largest), so that the
+  K-norm Gram matrix ``W = F^T G_r F`` is the dimensionless quasi-static
+  change of ``w^2`` each unit combination of loads makes
+  (``delta = w^2 q^T Phi^T A^T G_r A Phi q``, q mass-normalised; a bound,
+  since the loads of every pattern and mode are combined freely);
 - its eigenvalues s_1 >= s_2 >= ... give the directions that carry the
   load; the estimate of the natural modes' truncation is s_1 (the largest
   relative change of ``w^2`` the static residual can make), and directions
