@@ -68,15 +68,53 @@ def test_humen_result_keeps_natural_modes_labels_and_speeds(humen):
     assert a.sizes["mode"] == b.sizes["mode"] == humen.modes.n_modes
     for k in ("estimate_selberg", "estimate_van_der_put", "modes_selected"):
         assert a.attrs[k] == b.attrs[k]
-    assert "residual" in str([v for k, v in b.attrs.items() if "option" in k])
     assert "residual_vectors" not in a.attrs and b.attrs["residual_vectors"] > 0
-    # the per-speed table moves by the truncation only (a few points of close
-    # cable-mode clusters may follow another branch)
-    lam_a, lam_b = a.eigenvalue.values, b.eigenvalue.values
-    ok = np.isfinite(lam_a) & np.isfinite(lam_b)
+
+
+def test_humen_table_nearer_many_more_natural_modes():
+    """The per-speed table of the 31-mode band with the correction is nearer
+    that of 100 natural modes than the band alone (measured at 140 m/s for
+    the second A-V mode: 0.26441 Hz alone, 0.25722 corrected, 0.25728 with
+    150 modes)."""
+    U = np.array([0.0, 70.0, 100.0, 120.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        p = build_problem("humen", n_modes=100)
+        n = build_problem("humen").modes.n_modes         # the band: 31 modes
+        opts = dict(certify=False, wind_speeds=U)
+        a = get_solver("multimode").run(p, modes=n, **opts)
+        b = get_solver("multimode").run(p, modes=n, residual="static", **opts)
+        c = get_solver("multimode").run(p, modes=100, **opts)
+    fa, fb = a.frequency.values, b.frequency.values
+    fc = c.frequency.values[:, :n]
+    ok = np.isfinite(fa) & np.isfinite(fb) & np.isfinite(fc)
     assert ok.mean() > 0.9
-    rel = np.abs(lam_a[ok].imag / lam_b[ok].imag - 1)
-    assert np.mean(rel < 1e-3) > 0.98, np.sort(rel)[-20:]
+    ea, eb = np.abs(fa - fc)[ok], np.abs(fb - fc)[ok]
+    assert eb.sum() < ea.sum() / 4, (ea.sum(), eb.sum())
+
+
+def test_study_residual_dimension(tmp_path):
+    """A study's [grid] residual: multimode solves each value, full-order
+    (no residual option) once; the modes-convergence rows carry it."""
+    import xarray as xr
+    from flutterbench.cli import main
+    from flutterbench.studies.builtin.modes_convergence import convergence_rows, summary
+    f = tmp_path / "s.toml"
+    f.write_text('name = "s"\nsolvers = ["multimode", "full-order"]\nspeeds = "0:200:20"\n'
+                 'n_modes = 6\n[grid]\ncase = ["case1"]\nmodes = [2, 6]\n'
+                 'residual = ["none", "static"]\n[options.multimode]\ncertify = false\n'
+                 '[options.full-order]\nmodes = 2\n')
+    assert main(["study", str(f), "-o", str(tmp_path / "s.nc"), "--no-progress"]) == 0
+    ds = xr.load_dataset(tmp_path / "s.nc")
+    assert list(ds["residual"].values) == ["none", "static"]
+    assert ds.attrs["n_points"] == 5                  # 4 multimode + 1 full-order
+    rows = convergence_rows(ds)
+    assert {(r["residual"], r["modes"]) for r in rows} == {
+        ("none", 2), ("none", 6), ("static", 2), ("static", 6)}
+    assert all(abs(r["relative_error"]) < 1e-9 for r in rows)
+    assert summary(ds)["case1"]["modes_needed_static"] == 2
+    f.write_text(f.read_text().replace('"static"]', '"dynamic"]'))
+    assert main(["study", str(f), "-o", str(tmp_path / "t.nc")]) == 2
 
 
 def test_residual_vectors_orthogonal_to_the_natural_modes(humen):

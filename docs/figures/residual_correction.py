@@ -27,12 +27,12 @@ from flutterbench.studies.builtin.modes_convergence import write_outputs  # noqa
 HUMEN = """
 name = "residual-correction-humen"
 description = "humen: multimode with and without the residual correction against full-order"
-case = "humen"
 solvers = ["multimode", "full-order"]
 speeds = "0:140:10"
 n_modes = {n}
 damping = 0.0
 [grid]
+case = ["humen"]
 modes = {modes}
 residual = ["none", "static"]
 [options.multimode]
@@ -44,11 +44,11 @@ modes = 20
 SOLID = """
 name = "residual-correction-solid"
 description = "ANSYS solid cantilever: multimode with and without the residual correction"
-case = "cantilever.toml"
 solvers = ["multimode", "full-order"]
 speeds = "0:90000:10000"
 n_modes = {n}
 [grid]
+case = ["cantilever.toml"]
 modes = {modes}
 residual = ["none", "static"]
 [options.multimode]
@@ -87,7 +87,7 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="three bases per case")
     args = ap.parse_args(argv)
     from ansys.mapdl.reader import examples
-    humen = [12, 20, 31] if args.quick else [12, 14, 16, 20, 24, 28, 31, 40, 50, 60, 80, 100]
+    humen = [12, 20, 31] if args.quick else [12, 16, 20, 24, 31, 40, 60, 80]
     solid = [4, 10, 20] if args.quick else [3, 4, 5, 6, 8, 10, 12, 15, 20, 30, 40]
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)

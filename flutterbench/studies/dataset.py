@@ -46,6 +46,7 @@ _GRID_ATTRS = {
     "formulation": ("1", "aeroelastic matrix formulation"),
     "stiffness_scale": ("1", "factor on every stiffness"),
     "mass_scale": ("1", "factor on every mass"),
+    "residual": ("1", "solver option residual (multimode's static residual correction)"),
 }
 
 
@@ -79,6 +80,7 @@ def _coords(spec: StudySpec) -> dict:
 
 def study_attrs(spec: StudySpec) -> dict:
     """Global attributes describing the study (without the engine)."""
+    from ..solvers import get_solver
     opts = {}
     for s in spec.solvers:
         o, policy = solver_options(spec, s)
@@ -91,6 +93,9 @@ def study_attrs(spec: StudySpec) -> dict:
                                 else [float(spec.speeds[0]), float(spec.speeds[-1])])
         if "modes" in spec.grid and "modes" not in spec.options.get(s, {}):
             o["modes"] = "grid"
+        if "residual" in spec.grid and "residual" not in spec.options.get(s, {}) and \
+                "residual" in get_solver(s).own_options():
+            o["residual"] = "grid"
         opts[s] = o
     now = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
     attrs = {
