@@ -45,7 +45,8 @@ SOLID = """
 name = "residual-correction-solid"
 description = "ANSYS solid cantilever: multimode with and without the residual correction"
 solvers = ["multimode", "full-order"]
-speeds = "0:90000:10000"
+# speeds: the solvers' default (0 to 90550 length units/s, above the 1e4 m/s
+# a study file accepts: this model is in its own units)
 n_modes = {n}
 [grid]
 case = ["cantilever.toml"]
@@ -85,6 +86,7 @@ def run(text, folder, stem):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="three bases per case")
+    ap.add_argument("--only", choices=("humen", "solid"), help="one of the two studies")
     args = ap.parse_args(argv)
     from ansys.mapdl.reader import examples
     humen = [12, 20, 31] if args.quick else [12, 16, 20, 24, 31, 40, 60, 80]
@@ -95,7 +97,8 @@ def main(argv=None):
             CANTILEVER.format(full=examples.fullfile, cdb=examples.hexarchivefile))
         for text, stem in ((HUMEN.format(n=max(humen), modes=humen), "residual-correction-humen"),
                            (SOLID.format(n=max(solid), modes=solid), "residual-correction-solid")):
-            print(*run(text, folder, stem))
+            if args.only is None or stem.endswith(args.only):
+                print(*run(text, folder, stem))
 
 
 if __name__ == "__main__":
