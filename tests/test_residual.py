@@ -155,11 +155,14 @@ def test_dongting_four_times_closer():
     check_acceptance(none, static)
 
 
-@given(spec=decks(), elements=st.integers(40, 80), n=st.integers(3, 6))
+@given(spec=st.sampled_from(["clamped", "clamped-pinned"]).flatmap(
+           lambda s: decks(supports=s)),
+       elements=st.integers(40, 80), n=st.integers(3, 6))
 def test_random_refined_decks(spec, elements, n):
-    """Random uniform decks of 40-80 elements on a few (3-6) natural modes,
-    every support type (clamped ends couple the harmonics: the truncation is
-    up to 3e-3 there)."""
+    """Random uniform decks of 40-80 elements on a few (3-6) natural modes.
+    Clamped ends couple the harmonics, so the truncation shows (measured
+    1.8e-4 to 2.5e-3, corrected 2e-8 to 5e-7); on simply supported decks the
+    harmonics decouple and both are exact to 1e-11."""
     p = build_problem(spec.case(elements), n_modes=n)
     U = spec.wind_speeds(n=5, top=3.0)
     try:
