@@ -8,7 +8,6 @@ vectors), the ANSYS solid beam 7.7e-5 -> 2.6e-6 (6), dongting 1.1e-4 ->
 about 1e-6, case 1 6e-13 unchanged.
 """
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest

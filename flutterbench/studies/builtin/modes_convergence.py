@@ -75,10 +75,11 @@ def _curves(ax1, ax2, rows, case, res, k, color, style, tol):
     err = np.abs([x["relative_error"] for x in r])
     ufo, mode = r[0]["full_order_m_s"], r[0]["full_order_mode"]
     tag = "" if res == "none" else f", residual {res}"
+    name = Path(case).stem if case.endswith(".toml") else case       # a case file: its name
     ax1.plot(m, ratio, style, ms=3, color=color,
-             label=f"{case}{tag} (full-order {ufo:.1f} m/s, mode {mode})")
+             label=f"{name}{tag} (full-order {ufo:.1f} m/s, mode {mode})")
     ax2.semilogy(m, np.where(np.isnan(err) | (err > 0), err, 1e-16), style, ms=3,
-                 color=color, label=f"{case}{tag}")
+                 color=color, label=f"{name}{tag}")
     miss = ~np.isfinite(ratio)
     if miss.any():
         ax1.plot(m[miss], np.full(miss.sum(), 0.5 + 0.04 * k), "x", color=color, ms=7)
@@ -92,7 +93,7 @@ def _curves(ax1, ax2, rows, case, res, k, color, style, tol):
     need = modes_needed(rows, case, tol)
     if need is not None:
         ax2.axvline(need, color=color, ls=":", lw=1)
-        ax2.annotate(f"{case}: {need} modes", (need, tol), xytext=(3, -12 - 12 * k),
+        ax2.annotate(f"{name}: {need} modes", (need, tol), xytext=(3, -12 - 12 * k),
                      textcoords="offset points", color=color, fontsize=8)
     if case == "humen" and need is not None:
         ax1.axvline(mode, color=color, ls="--", lw=0.8)
