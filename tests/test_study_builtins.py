@@ -34,13 +34,21 @@ def check_modes_convergence(tmp_path, ds):
     # misses that flutter, a basis with it finds it within 1 %
     mode = s["humen"]["full_order_mode"]
     assert ds.attrs["n_failed"] == 0
-    rows = [r for r in convergence_rows(ds) if r["case"] == "humen"]
+    rows = [r for r in convergence_rows(ds) if r["case"] == "humen" and r["residual"] == "none"]
     for r in rows:
         ok = np.isfinite(r["relative_error"]) and abs(r["relative_error"]) < 0.01
         assert ok == (r["modes"] >= mode), r
     assert s["humen"]["modes_needed"] == min(r["modes"] for r in rows if r["modes"] >= mode)
     # case 1: two modes (S-V, S-T) already give the full-order flutter
     assert s["case1"]["modes_needed"] == 2
+    # the residual dimension: with the correction, every basis that holds the
+    # flutter mode is at least as close as natural modes alone (or within 1e-7)
+    assert list(ds["residual"].values) == ["none", "static"]
+    both = {(r["case"], r["modes"], r["residual"]): r["relative_error"]
+            for r in convergence_rows(ds)}
+    for (case, m, res), e in both.items():
+        if res == "static" and m >= s[case]["full_order_mode"]:
+            assert abs(e) <= max(abs(both[case, m, "none"]), 1e-7), (case, m, e)
     return s
 
 
