@@ -5,7 +5,7 @@ Where natural modes alone are more than 1e-6 off, ``residual='static'``
 must be at least 4x closer; elsewhere never worse than max(their error,
 1e-7).  Measured (critical speed, relative): humen 9.5e-6 -> 3.2e-8 (12
 vectors), the ANSYS solid beam 7.7e-5 -> 2.6e-6 (6), dongting 1.1e-4 ->
-about 1e-6, case 1 6e-13 unchanged.
+1.1e-6 (19), case 1 6e-13 unchanged.
 """
 import warnings
 
@@ -142,7 +142,7 @@ def test_ansys_solid_beam_four_times_closer(tmp_path):
 
 def test_case1_not_worse():
     p = build_problem("case1")
-    none, static, ds = errors(p)
+    none, static, _ = errors(p)
     check_acceptance(none, static)
 
 
