@@ -4,6 +4,13 @@ Dimensions ``wind_speed`` and ``mode`` (and ``component`` for energy shares);
 scalars ``critical_wind_speed``, ``critical_frequency``, ``critical_mode``
 (NaN / 0 and a ``status`` of ``"no-flutter"`` when nothing flutters in the
 range).  Every variable carries ``units`` and ``long_name``.
+
+``frequency`` and ``damping_ratio`` are the physical in-wind values of the
+eigenvalue the solver computed at each point, NaN wherever it has none (a
+branch that lost its oscillation, did not converge, or does not reach the
+speed); ``point_status`` says which (:data:`POINT_STATUS`), and the
+``damping_kind`` attribute of ``damping_ratio`` what kind of damping the
+solver computes.
 """
 from __future__ import annotations
 
@@ -41,6 +48,19 @@ _ATTRS = {
     "critical_frequency": ("Hz", "flutter frequency", "frequency at the critical point"),
     "critical_mode": ("1", "critical mode", "natural mode that flutters first (0: none)"),
     "critical_reduced_velocity": ("1", "critical reduced velocity", "U/(fB) at flutter"),
+    "point_status": ("1", "point status",
+                     "why a point has (ok) or has no converged oscillatory eigenvalue; "
+                     "frequency and damping_ratio are NaN wherever it is not ok"),
+}
+
+#: values of ``point_status`` and what they mean
+POINT_STATUS = {
+    "ok": "a converged oscillatory eigenvalue",
+    "overdamped": "the branch lost its oscillation (Im lambda -> 0) at or below this speed; "
+                  "not tracked further",
+    "not converged": "the solution of the point did not converge",
+    "not reached": "the branch has no solution at this speed (a K-search branch that does "
+                   "not reach it, a point the sweep did not compute)",
 }
 
 
@@ -52,7 +72,7 @@ def _attrs(name):
 def make_result(*, solver, wind_speed, modes, labels, natural_frequency, eigenvalue,
                 width, converged=None, n_iterations=None, correlation=None,
                 energy_share=None, critical=None, options=None, model=None,
-                extra_attrs=None) -> xr.Dataset:
+                extra_attrs=None, point_status=None, damping_kind=None) -> xr.Dataset:
     """Build a result Dataset.
 
     Parameters
@@ -77,17 +97,33 @@ def make_result(*, solver, wind_speed, modes, labels, natural_frequency, eigenva
         Model attributes (``model_name``, ``model_description``,
         ``air_density``, ``derivatives``, ``assumptions``), as
         :meth:`flutterbench.problem.FlutterProblem.metadata` gives them.
+    point_status : array_like of str, shape (n, m), optional
+        Per-point status, one of :data:`POINT_STATUS` (default: ``"ok"``
+        where the point converged to an eigenvalue with Im > 0,
+        ``"overdamped"`` where it converged to one with Im <= 0, ``"not
+        converged"`` and ``"not reached"`` (NaN eigenvalue) elsewhere).
+        ``frequency``, ``damping_ratio`` and ``reduced_velocity`` are NaN
+        wherever it is not ``"ok"`` (the eigenvalue keeps what was computed).
+    damping_kind : str, optional
+        What ``damping_ratio`` is (its ``damping_kind`` attribute).
     """
     U = np.asarray(wind_speed, float)
     lam = np.asarray(eigenvalue, complex)
     n, m = len(U), len(modes)
     if lam.shape != (n, m):
         raise ValueError(f"eigenvalue must have shape {(n, m)}, got {lam.shape}")
-    freq = np.abs(lam.imag) / (2 * np.pi)
+    conv = np.asarray(np.ones((n, m)) if converged is None else converged, bool)
+    status = _point_status(lam, conv) if point_status is None else \
+        np.asarray(point_status, dtype=object)
+    if status.shape != (n, m) or not set(status.ravel()) <= set(POINT_STATUS):
+        raise ValueError(f"point_status must have shape {(n, m)} and values in "
+                         f"{', '.join(POINT_STATUS)}")
+    good = status == "ok"
+    freq = np.where(good, np.abs(lam.imag) / (2 * np.pi), np.nan)
     mag = np.abs(lam)
-    zeta = np.where(mag > 0, -lam.real / np.where(mag > 0, mag, 1), 0.0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ur = np.where(freq > 0, U[:, None] / (freq * width), np.nan)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        zeta = np.where(good & (mag > 0), -lam.real / np.where(mag > 0, mag, 1), np.nan)
+        ur = np.where(good & (freq > 0), U[:, None] / (freq * width), np.nan)
     dims = ("wind_speed", "mode")
     data = {
         "eigenvalue": (dims, lam, _attrs("eigenvalue")),
@@ -98,8 +134,12 @@ def make_result(*, solver, wind_speed, modes, labels, natural_frequency, eigenva
                               _attrs("natural_frequency")),
     }
     ones = np.ones((n, m))
-    data["converged"] = (dims, np.asarray(ones if converged is None else converged, bool),
-                         _attrs("converged"))
+    data["converged"] = (dims, conv, _attrs("converged"))
+    data["point_status"] = (dims, status.astype(str), {
+        **_attrs("point_status"), "valid_values": " | ".join(POINT_STATUS),
+        "meanings": "; ".join(f"{k}: {v}" for k, v in POINT_STATUS.items())})
+    if damping_kind:
+        data["damping_ratio"][2]["damping_kind"] = str(damping_kind)
     data["n_iterations"] = (dims, np.asarray(ones if n_iterations is None else n_iterations,
                                              np.int32), _attrs("n_iterations"))
     if correlation is not None:
@@ -147,6 +187,16 @@ def make_result(*, solver, wind_speed, modes, labels, natural_frequency, eigenva
     return ds
 
 
+def _point_status(lam, converged):
+    """The default ``point_status`` (see :func:`make_result`)."""
+    out = np.full(lam.shape, "not reached", dtype=object)
+    finite = np.isfinite(lam)
+    out[finite & ~converged] = "not converged"
+    out[finite & converged & (lam.imag > 0)] = "ok"
+    out[finite & converged & ~(lam.imag > 0)] = "overdamped"
+    return out
+
+
 REQUIRED = ("eigenvalue", "frequency", "damping_ratio", "reduced_velocity", "converged",
             "n_iterations", "critical_wind_speed", "critical_frequency", "critical_mode")
 
@@ -167,6 +217,11 @@ def validate(ds: xr.Dataset) -> None:
     for key in ("solver", "status", "Conventions"):
         if key not in ds.attrs:
             raise ValueError(f"result Dataset lacks attribute {key!r}")
+    if "point_status" in ds:
+        bad = set(np.asarray(ds["point_status"].values, dtype=str).ravel()) - set(POINT_STATUS)
+        if bad:
+            raise ValueError(f"point_status values must be in {', '.join(POINT_STATUS)}, "
+                             f"got {', '.join(sorted(bad))}")
     if ds.attrs["status"] not in ("flutter", "no-flutter"):
         raise ValueError(f"status must be 'flutter' or 'no-flutter', got {ds.attrs['status']!r}")
 

@@ -153,6 +153,12 @@ class Outcome:
         Sentences for the result's ``status_reason`` (e.g. a fallback).
     method : str
         How the critical point was found.
+    status : ndarray of str, shape (n, m), optional
+        Per-point status (``"ok"``, ``"overdamped"``, ``"not converged"``,
+        ``"not reached"``; :data:`flutterbench.results.schema.POINT_STATUS`);
+        default: from ``converged`` and the eigenvalue.
+    damping_kind : str
+        What ``damping_ratio`` is (default: the solver's :attr:`Solver.damping_kind`).
     """
 
     wind_speed: np.ndarray
@@ -168,6 +174,8 @@ class Outcome:
     attrs: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
     method: str = ""
+    status: np.ndarray | None = None
+    damping_kind: str = ""
 
 
 @dataclass
@@ -218,6 +226,8 @@ class Solver:
     rtol_frequency: ClassVar[float] = 1e-8
     rtol_critical: ClassVar[float] = 2e-3
     blas_threads: ClassVar[int | None] = 1
+    #: what the result's ``damping_ratio`` is (the ``damping_kind`` attribute)
+    damping_kind: ClassVar[str] = "not stated by the solver"
 
     # ------------------------------------------------------------------ hooks
     def _setup(self, problem, modes):
@@ -413,7 +423,8 @@ class Solver:
             eigenvalue=out.eigenvalue, width=problem.width, converged=out.converged,
             n_iterations=out.n_iterations, correlation=out.correlation,
             energy_share=out.energy, critical=crit.as_dict(), options=options,
-            model=problem.metadata(), extra_attrs=attrs)
+            model=problem.metadata(), extra_attrs=attrs, point_status=out.status,
+            damping_kind=out.damping_kind or self.damping_kind)
         if out.coords:
             ds = ds.assign_coords(out.coords)
         for k, v in out.variables.items():

@@ -21,11 +21,33 @@ import numpy as np
 
 from .base import Outcome, Solver
 from .energy import energy_shares
-from .frequency.ksearch import ReducedModel, k_grid, ksearch_onsets, ksearch_table, track_branches
+from .frequency.ksearch import (ReducedModel, branch_table, k_grid, ksearch_onsets,
+                                ksearch_table, track_branches)
+from .frequency.pk import pk_table
 
 
 #: critical-only results: the critical branch at U_cr (1 -+ this) and at U_cr
 CRITICAL_BRACKET = 0.02
+#: least Eq. (15) correlation of a p-k point with the previous speed (a context
+#: without ``opts.min_correlation``)
+PK_MIN_CORRELATION = 0.9
+#: what the table's damping_ratio is
+PK_KIND = ("p-k: physical in-wind eigenvalue (the derivatives read at the response "
+           "frequency), Newton continuation over the wind speeds after the K-search")
+K_METHOD_ATTRS = {
+    "units": "1", "long_name": "K-method damping",
+    "comment": "Im(w) / |w| of the K-search branch's complex frequency w at U = B Re(w) / K: "
+               "the artificial damping that harmonic motion at that reduced frequency K "
+               "needs (the K-method's search function, positive: decaying); it equals the "
+               "physical damping ratio only where it is zero, at the flutter point. NaN "
+               "where the branch does not reach the speed."}
+
+
+def _zeta(lam):
+    """-Re(lambda) / |lambda| (NaN where lambda is)."""
+    mag = np.abs(lam)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(mag > 0, -lam.real / mag, np.nan)
 
 
 @dataclass
@@ -81,9 +103,16 @@ class ReducedFrequencySolver(Solver):
                 branches, columns, onsets = [branches[c]], [columns[c]], {0: onsets[c]}
             else:
                 U = U[[0, -1]]
-        lam, vecs, n_fallback = ksearch_table(red.model, branches, U)
+        lam_k, vecs_k, n_fallback = ksearch_table(red.model, branches, U)
+        table = self._pk(ctx, red, branches, U, lam_k, vecs_k, continuation=not job.critical_only)
+        lam, status = table.lam, table.status
+        vecs = [[table.Q[i, c] if status[i, c] == "ok" else None for c in range(lam.shape[1])]
+                for i in range(len(U))]
         if job.critical_only and onsets:
-            lam[1, 0] = onsets[0].lam        # the onset itself: real frequency, zero damping
+            # the onset itself: real frequency, zero damping (the p-k point there too)
+            lam[1, 0], status[1, 0] = onsets[0].lam, "ok"
+            if onsets[0].vec is not None:
+                vecs[1][0] = onsets[0].vec
         energy = None
         if red.Phi is not None:
             fn = red.energy or energy_shares(job.problem.system, red.Phi)
@@ -92,12 +121,32 @@ class ReducedFrequencySolver(Solver):
                 have = [i for i in range(len(U)) if vecs[i][c] is not None]
                 if have:
                     energy[have, c] = fn(np.column_stack([vecs[i][c] for i in have]))
-        out = Outcome(U, columns, lam, onsets, converged=np.isfinite(lam), energy=energy,
-                      method=method)
-        out.attrs["note"] = ("off the critical point, eigenvalues are the k-method's "
-                             "lambda = i w at U = B Re(w) / K")
+        out = Outcome(U, columns, lam, onsets, converged=status == "ok",
+                      n_iterations=table.n_iter, energy=energy, method=method,
+                      status=status, damping_kind=PK_KIND)
+        out.variables["k_method_damping"] = (("wind_speed", "mode"), _zeta(lam_k),
+                                             K_METHOD_ATTRS)
+        out.attrs["note"] = ("frequency, damping_ratio and eigenvalue are the p-k eigenvalue "
+                             "at each speed (Newton continuation after the K-search); the "
+                             "K-method's search function is k_method_damping")
         out.attrs["table_fallbacks"] = int(n_fallback)
+        out.attrs["pk_retries"] = int(table.n_retries)
         return out
+
+    def _pk(self, ctx, red, branches, U, lam_k, vecs_k, continuation=True):
+        """The p-k table of the branches (:func:`.frequency.pk.pk_table`)."""
+        model = red.model
+        m = model.Mg.shape[0]
+        Qk = np.full(lam_k.shape + (m,), np.nan + 0j)
+        for i, row in enumerate(vecs_k):
+            for c, v in enumerate(row):
+                if v is not None:
+                    Qk[i, c] = v
+        w0, Q0, _ = branch_table(model, branches, np.array([0.0]))
+        opts = getattr(ctx, "opts", None)
+        corr = getattr(opts, "min_correlation", PK_MIN_CORRELATION)
+        return pk_table(model, (1j * w0[0], Q0[0]), U, lam_k, Qk, continuation=continuation,
+                        min_correlation=corr)
 
     def _confirm(self, ctx, job, candidate):
         """A candidate of the enlarged basis is this method's own answer on a

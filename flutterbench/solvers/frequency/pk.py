@@ -1,0 +1,330 @@
+"""Physical per-speed eigenvalues of a reduced model: the p-k fixed point.
+
+The K-search (:mod:`.ksearch`) finds where a branch's complex frequency w
+becomes real (the flutter point); off that point its ``lambda = i w`` at
+``U = B Re(w) / K`` is the K-method's: harmonic motion at K with an artificial
+damping, not the eigenvalue of the system in wind.  The physical eigenvalue
+at a wind speed U is the p-k fixed point: ``lambda = sigma + i w`` and shape q
+of
+
+    T(lambda; w) q = [lambda^2 Mg + lambda (alpha Mg + beta Kg - w Cs - m beta w^2 Ks)
+                      + Kg - w^2 Ks] q = 0,       w = Im(lambda),  K = B w / U
+
+(``Ks(K)``, ``Cs(K)`` of the :class:`~.ksearch.ReducedModel`; m = 1 for the
+modified damping of Eq. 12, else 0): the self-excited forces are read at the
+response frequency, the paper's converged frequency iteration (steps 4-5) on
+the reduced basis.  At ``lambda = i w`` it is the K-search's polynomial, so the
+two agree exactly at the flutter point.
+
+:func:`pk_table` follows every branch along the wind speeds: it starts from
+the still-air eigenpair of the branch's natural mode (or, for a table
+without continuation, from the K-search's pair at each speed), predicts the
+next speed by the secant through the last two converged speeds and corrects
+by Newton's method on the bordered system ``T q = 0``, ``c^H q = 1`` in the
+unknowns (sigma, w, q), all branches of a speed at once (batched m x m
+solves).  A speed whose Newton iteration fails or lands on a shape that does
+not continue the branch (Eq. 15 below ``min_correlation``) is retried from
+the K-search's pair at that speed, then by halving the step (as the frequency
+iteration of :func:`.tracking.advance` does).  A branch whose frequency goes
+to zero (overdamped) is not tracked further.
+
+Each point gets a status (:data:`STATUS`): the result's ``point_status``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .tracking import correlation
+
+#: the per-point statuses of a table (also those of the result schema)
+STATUS = ("ok", "overdamped", "not converged", "not reached")
+#: Newton steps per solve, and the convergence tolerance (relative step in lambda)
+PK_ITER = 10
+PK_TOL = 1e-12
+#: a step below this that shrank 100-fold is the last one needed
+PK_ACCEPT = 1e-9
+#: largest relative change of lambda in one step
+PK_MAX_STEP = 0.25
+#: w below this fraction of the branch's still-air frequency: overdamped
+OVERDAMPED_FRACTION = 1e-3
+#: halvings of a step whose continuation fails, and Newton steps per retry
+MAX_HALVINGS = 5
+RETRY_ITER = 10
+#: relative step of the central differences of the aerodynamics in K
+AERO_STEP = 1e-5
+#: the slopes in K are taken again once K has moved this much (relative)
+SLOPE_DRIFT = 1e-3
+
+
+@dataclass
+class PkTable:
+    """Per-speed p-k eigenpairs of tracked branches.
+
+    Attributes
+    ----------
+    lam : complex ndarray, shape (n, b), s-1 (NaN where no eigenvalue converged)
+    Q : complex ndarray, shape (n, b, m): unit shapes (NaN where lam is)
+    status : ndarray of str, shape (n, b): one of :data:`STATUS`
+    n_iter : int ndarray, shape (n, b): Newton steps spent on the point
+    n_retries : int
+        Points that needed the K-search's start or a halved step.
+    """
+
+    lam: np.ndarray
+    Q: np.ndarray
+    status: np.ndarray
+    n_iter: np.ndarray
+    n_retries: int = 0
+
+
+def _aero(model, K, fresh):
+    """``Ks, Cs`` at every K of a 1-D array, (k, m, m) each, and the slopes in K
+    (central differences) at ``K[fresh]`` (one batched evaluation)."""
+    K = np.asarray(K, float)
+    k = len(K)
+    Kf = K[fresh]
+    f = len(Kf)
+    h = AERO_STEP
+    Ks, Cs = model.aero_at(np.concatenate([K, Kf * (1 + h), Kf * (1 - h)]))
+    Ks, Cs = np.asarray(Ks), np.asarray(Cs)
+    d = (2 * h * Kf)[:, None, None]
+    return (Ks[:k], Cs[:k], (Ks[k:k + f] - Ks[k + f:]) / d, (Cs[k:k + f] - Cs[k + f:]) / d)
+
+
+def pk_newton(model, U, lam0, q0, omega_min, tol=PK_TOL, max_iter=PK_ITER):
+    """The p-k fixed point (module docstring) near each start, all at once.
+
+    Parameters
+    ----------
+    model : ReducedModel
+    U : ndarray, shape (k,), m/s (positive)
+    lam0 : complex ndarray, shape (k,), s-1: start eigenvalues (Im > 0)
+    q0 : complex ndarray, shape (k, m): start shapes
+    omega_min : ndarray, shape (k,), rad/s: an iterate with ``w <= omega_min``
+        stops (overdamped)
+
+    Returns
+    -------
+    lam : complex ndarray, shape (k,)
+    q : complex ndarray, shape (k, m), unit norm
+    code : int ndarray, shape (k,): 0 converged, 1 not converged, 2 overdamped
+    n_iter : int ndarray, shape (k,)
+    """
+    U = np.asarray(U, float)
+    q = np.array(q0, complex)
+    k, m = q.shape
+    lam = np.array(lam0, complex)
+    code = np.ones(k, int)
+    n_iter = np.zeros(k, int)
+    if k == 0:
+        return lam, q, code, n_iter
+    c = q / np.einsum("ij,ij->i", q.conj(), q).real[:, None]
+    q = q / np.einsum("ij,ij->i", c.conj(), q)[:, None]
+    Mg = np.asarray(model.Mg, complex)
+    Kg = np.asarray(model.Kg, complex)
+    Dm = model.alpha * Mg + model.beta * Kg
+    mod = model.beta if (model.modified and model.beta != 0.0) else 0.0
+    B = model.width
+    prev = np.full(k, np.inf)
+    active = np.ones(k, bool)
+    K_slope = np.full(k, np.nan)
+    dKs = dCs = None
+    for _ in range(max_iter):
+        a = np.flatnonzero(active)
+        if a.size == 0:
+            break
+        la, qa, ua = lam[a], q[a], U[a]
+        w = la.imag
+        low = ~(w > omega_min[a])
+        if low.any():
+            code[a[low]] = 2
+            active[a[low]] = False
+            a, la, qa, ua, w = a[~low], la[~low], qa[~low], ua[~low], w[~low]
+            if a.size == 0:
+                break
+        kap = B / ua                                   # dK / dw
+        # the slopes in K only enter the Jacobian: kept while K stays within
+        # SLOPE_DRIFT of where they were taken
+        K = kap * w
+        fresh = ~(np.abs(K - K_slope[a]) <= SLOPE_DRIFT * K)
+        Ks, Cs, dKs_f, dCs_f = _aero(model, K, fresh)
+        if fresh.any():
+            af = a[fresh]
+            if dKs is None:
+                dKs = np.zeros((k,) + dKs_f.shape[1:])
+                dCs = np.zeros_like(dKs)
+            dKs[af], dCs[af], K_slope[af] = dKs_f, dCs_f, K[fresh]
+        dKa, dCa = dKs[a], dCs[a]
+        L, W = la[:, None, None], w[:, None, None]
+        T = L**2 * Mg + L * Dm + Kg - W**2 * Ks - L * W * Cs - mod * L * W**2 * Ks
+        T_lam = 2 * L * Mg + Dm - W * Cs - mod * W**2 * Ks
+        kk = kap[:, None, None]
+        dKw = 2 * W * Ks + W**2 * dKa * kk            # d(w^2 Ks) / dw
+        T_w = -dKw - L * (Cs + W * dCa * kk) - mod * L * dKw
+        r = np.einsum("kij,kj->ki", T, qa)
+        J1 = np.einsum("kij,kj->ki", T_lam, qa)
+        J2 = 1j * J1 + np.einsum("kij,kj->ki", T_w, qa)
+        try:
+            sol = np.linalg.solve(T, np.stack([J1, J2, r], axis=2))
+        except np.linalg.LinAlgError:
+            sol = np.stack([np.linalg.lstsq(Tk, np.column_stack([j1, j2, rk]), rcond=None)[0]
+                            for Tk, j1, j2, rk in zip(T, J1, J2, r)])
+        ca = c[a].conj()
+        a1 = np.einsum("ki,ki->k", ca, sol[:, :, 0])
+        a2 = np.einsum("ki,ki->k", ca, sol[:, :, 1])
+        g = -np.einsum("ki,ki->k", ca, sol[:, :, 2])
+        det = a1.real * a2.imag - a2.real * a1.imag
+        safe = np.where(det != 0, det, 1.0)
+        ds = (g.real * a2.imag - a2.real * g.imag) / safe
+        dw = (a1.real * g.imag - a1.imag * g.real) / safe
+        dq = -sol[:, :, 2] - sol[:, :, 0] * ds[:, None] - sol[:, :, 1] * dw[:, None]
+        step = np.hypot(ds, dw) / np.maximum(np.abs(la), 1e-300)
+        t = np.minimum(1.0, PK_MAX_STEP / np.maximum(step, 1e-300))
+        lam[a] = la + t * (ds + 1j * dw)
+        qn = qa + t[:, None] * dq
+        q[a] = qn / np.einsum("ki,ki->k", ca, qn)[:, None]
+        n_iter[a] += 1
+        step = np.where((det != 0) & np.isfinite(step), step, np.inf)
+        done = (step <= tol) | ((step <= PK_ACCEPT) & (step <= 0.01 * prev[a]))
+        code[a[done]] = 0
+        prev[a] = step
+        active[a] = ~done & np.isfinite(step)
+    q = q / np.linalg.norm(q, axis=1)[:, None]
+    return lam, q, code, n_iter
+
+
+def _corr_rows(A, Bv):
+    """Eq. (15) between corresponding rows of A and B."""
+    num = np.abs(np.einsum("ki,ki->k", A.conj(), Bv)) ** 2
+    den = (np.einsum("ki,ki->k", A.conj(), A).real * np.einsum("ki,ki->k", Bv.conj(), Bv).real)
+    return np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
+
+
+def _aligned(q, ref):
+    """q with the phase of ref (so that interpolated shapes do not cancel)."""
+    ph = np.vdot(q, ref)
+    return q * (ph / abs(ph)) if abs(ph) > 0 else q
+
+
+def pk_table(model, still, wind_speeds, search_lam, search_Q, *, continuation=True,
+             min_correlation=0.9):
+    """Every branch's p-k eigenpair at every wind speed (module docstring).
+
+    Parameters
+    ----------
+    model : ReducedModel
+    still : (complex ndarray (b,), complex ndarray (b, m))
+        Each branch's still-air eigenpair (``lambda = i w``, its shape).
+    wind_speeds : ndarray, shape (n,), m/s, increasing
+    search_lam : complex ndarray, shape (n, b)
+        The K-search's ``lambda = i w`` of each branch at each speed (NaN
+        where it does not reach it): alternative starts.
+    search_Q : complex ndarray, shape (n, b, m)
+    continuation : bool
+        Continue each branch from the previous speed (from still air below
+        the first speed); False: start every point from the K-search's pair.
+    min_correlation : float
+        Least Eq. (15) correlation of a continued point with the previous one.
+
+    Returns
+    -------
+    PkTable
+    """
+    U = np.asarray(wind_speeds, float)
+    lam_s0, Q_s0 = still
+    n, b = len(U), len(lam_s0)
+    m = model.Mg.shape[0]
+    lam = np.full((n, b), np.nan + 0j)
+    Q = np.full((n, b, m), np.nan + 0j)
+    status = np.full((n, b), "not reached", dtype=object)
+    n_iter = np.zeros((n, b), int)
+    omega_min = OVERDAMPED_FRACTION * np.abs(np.asarray(lam_s0, complex))
+    # the last two converged states of each branch: (U, lam, q)
+    hist = [[(0.0, complex(lam_s0[j]), np.asarray(Q_s0[j], complex))] for j in range(b)]
+    alive = np.ones(b, bool)
+    retries = 0
+    for i, u in enumerate(U):
+        if u == 0.0:
+            lam[i], Q[i], status[i] = lam_s0, Q_s0, "ok"
+            continue
+        cols = np.flatnonzero(alive)
+        if not continuation:
+            cols = np.flatnonzero(np.isfinite(search_lam[i]))
+        if cols.size == 0:
+            continue
+        if continuation:
+            starts = np.array([_predict(hist[j], u) for j in cols])
+            q0 = np.array([hist[j][-1][2] for j in cols])
+        else:
+            starts, q0 = search_lam[i, cols], search_Q[i, cols]
+        lam1, q1, code, it = pk_newton(model, np.full(cols.size, u), starts, q0, omega_min[cols])
+        ref = q0
+        ok = (code == 0) & (_corr_rows(ref, q1) >= min_correlation)
+        n_iter[i, cols] = it
+        for r, j in enumerate(cols):
+            if ok[r]:
+                got = (complex(lam1[r]), q1[r], 0)
+            elif not continuation:
+                got = (None, None, code[r])
+            else:
+                retries += 1
+                # halve the step only from the previous speed (after a failed
+                # point the gap only grows)
+                fresh = i > 0 and hist[j][-1][0] == U[i - 1]
+                got = _retry(model, hist[j], u, search_lam[i, j], search_Q[i, j],
+                             omega_min[j], min_correlation, code[r],
+                             MAX_HALVINGS if fresh else -1)
+            lam_j, q_j, why = got
+            if lam_j is None:
+                status[i, j] = "overdamped" if why == 2 else "not converged"
+                if why == 2 and continuation:
+                    alive[j] = False
+                    status[i + 1:, j] = "overdamped"
+                continue
+            lam[i, j], Q[i, j], status[i, j] = lam_j, q_j, "ok"
+            if continuation:
+                hist[j] = [hist[j][-1], (float(u), lam_j, _aligned(q_j, hist[j][-1][2]))]
+    return PkTable(lam, Q, status, n_iter, retries)
+
+
+def _predict(h, u):
+    """Secant prediction of lambda at u from the last (up to two) states."""
+    if len(h) < 2 or h[1][0] == h[0][0]:
+        return h[-1][1]
+    (ua, la, _), (ub, lb, _) = h
+    return lb + (lb - la) * (u - ub) / (ub - ua)
+
+
+def _one(model, u, lam0, q0, omega_min):
+    lam, q, code, _ = pk_newton(model, np.array([u]), np.array([lam0]), np.array([q0]),
+                                np.array([omega_min]), max_iter=RETRY_ITER)
+    return complex(lam[0]), q[0], int(code[0])
+
+
+def _retry(model, h, u, s_lam, s_q, omega_min, min_correlation, code, halvings=MAX_HALVINGS):
+    """A point whose continuation failed: from the K-search's pair at u, else by
+    halving the step from the last converged state.  Returns (lam, q, 0) or
+    (None, None, code) with code 2 when the branch went overdamped."""
+    q_prev = h[-1][2]
+    if np.isfinite(s_lam) and s_lam.imag > 0:
+        lam, q, c = _one(model, u, s_lam, s_q, omega_min)
+        if c == 0 and correlation(q_prev, q) >= min_correlation:
+            return lam, q, 0
+    state = list(h)
+    codes = [code]
+    n_halved = 0
+    target = 0.5 * (state[-1][0] + u)
+    while n_halved < halvings:
+        lam, q, c = _one(model, target, _predict(state, target), state[-1][2], omega_min)
+        if c == 0 and correlation(state[-1][2], q) >= min_correlation:
+            state = [state[-1], (target, lam, _aligned(q, state[-1][2]))]
+            if target == u:
+                return lam, q, 0
+            target = u            # the rest of the step at once
+            continue
+        codes.append(c)
+        n_halved += 1
+        target = 0.5 * (state[-1][0] + target)
+    return None, None, (2 if 2 in codes else 1)
