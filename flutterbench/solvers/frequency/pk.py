@@ -43,12 +43,15 @@ STATUS = ("ok", "overdamped", "not converged", "not reached")
 #: Newton steps per solve, and the convergence tolerance (relative step in lambda)
 PK_ITER = 10
 PK_TOL = 1e-12
-#: a step below this that shrank 100-fold is the last one needed
-PK_ACCEPT = 1e-9
+#: converged once a step shrank at least 100-fold and the next one, estimated
+#: at the same rate (pessimistic for Newton's quadratic convergence), is below this
+PK_ACCEPT = 1e-10
 #: largest relative change of lambda in one step
 PK_MAX_STEP = 0.25
 #: w below this fraction of the branch's still-air frequency: overdamped
 OVERDAMPED_FRACTION = 1e-3
+#: converged states a branch's predictor extrapolates from (3: quadratic)
+HISTORY = 3
 #: halvings of a step whose continuation fails, and Newton steps per retry
 MAX_HALVINGS = 5
 RETRY_ITER = 10
@@ -157,15 +160,18 @@ def pk_newton(model, U, lam0, q0, omega_min, tol=PK_TOL, max_iter=PK_ITER):
                 dCs = np.zeros_like(dKs)
             dKs[af], dCs[af], K_slope[af] = dKs_f, dCs_f, K[fresh]
         dKa, dCa = dKs[a], dCs[a]
-        L, W = la[:, None, None], w[:, None, None]
-        T = L**2 * Mg + L * Dm + Kg - W**2 * Ks - L * W * Cs - mod * L * W**2 * Ks
-        T_lam = 2 * L * Mg + Dm - W * Cs - mod * W**2 * Ks
-        kk = kap[:, None, None]
-        dKw = 2 * W * Ks + W**2 * dKa * kk            # d(w^2 Ks) / dw
-        T_w = -dKw - L * (Cs + W * dCa * kk) - mod * L * dKw
-        r = np.einsum("kij,kj->ki", T, qa)
-        J1 = np.einsum("kij,kj->ki", T_lam, qa)
-        J2 = 1j * J1 + np.einsum("kij,kj->ki", T_w, qa)
+        # T itself (for the solve); its products with q from matrix-vector products
+        L, W = la[:, None], w[:, None]
+        Wa = w[:, None, None]
+        T = (la**2)[:, None, None] * Mg + la[:, None, None] * (Dm - Wa * Cs) + Kg \
+            - (Wa**2 * (1 + mod * la[:, None, None])) * Ks
+        Mq, Dq, Kq = qa @ Mg.T, qa @ Dm.T, qa @ Kg.T
+        Ksq, Csq = _mv(Ks, qa), _mv(Cs, qa)
+        dKq, dCq = _mv(dKa, qa) * kap[:, None], _mv(dCa, qa) * kap[:, None]
+        r = L**2 * Mq + L * (Dq - W * Csq) + Kq - W**2 * (1 + mod * L) * Ksq
+        J1 = 2 * L * Mq + Dq - W * Csq - mod * W**2 * Ksq              # dT/dlambda q
+        dKw = 2 * W * Ksq + W**2 * dKq                                 # d(w^2 Ks)/dw q
+        J2 = 1j * J1 - (1 + mod * L) * dKw - L * (Csq + W * dCq)       # + dT/dw q
         try:
             sol = np.linalg.solve(T, np.stack([J1, J2, r], axis=2))
         except np.linalg.LinAlgError:
@@ -187,12 +193,18 @@ def pk_newton(model, U, lam0, q0, omega_min, tol=PK_TOL, max_iter=PK_ITER):
         q[a] = qn / np.einsum("ki,ki->k", ca, qn)[:, None]
         n_iter[a] += 1
         step = np.where((det != 0) & np.isfinite(step), step, np.inf)
-        done = (step <= tol) | ((step <= PK_ACCEPT) & (step <= 0.01 * prev[a]))
+        rate = step / prev[a]
+        done = (step <= tol) | (np.isfinite(prev[a]) & (rate <= 0.01) & (step * rate <= PK_ACCEPT))
         code[a[done]] = 0
         prev[a] = step
         active[a] = ~done & np.isfinite(step)
     q = q / np.linalg.norm(q, axis=1)[:, None]
     return lam, q, code, n_iter
+
+
+def _mv(A, x):
+    """Batched matrix-vector products ``A[k] @ x[k]``."""
+    return np.matmul(A, x[..., None])[..., 0]
 
 
 def _corr_rows(A, Bv):
@@ -249,52 +261,83 @@ def pk_table(model, still, wind_speeds, search_lam, search_Q, *, continuation=Tr
         if u == 0.0:
             lam[i], Q[i], status[i] = lam_s0, Q_s0, "ok"
             continue
-        cols = np.flatnonzero(alive)
-        if not continuation:
-            cols = np.flatnonzero(np.isfinite(search_lam[i]))
-        if cols.size == 0:
-            continue
+        s_ok = np.isfinite(search_lam[i]) & (search_lam[i].imag > 0)
+        got, codes = {}, {}
         if continuation:
-            starts = np.array([_predict(hist[j], u) for j in cols])
-            q0 = np.array([hist[j][-1][2] for j in cols])
+            prev_u = U[i - 1] if i > 0 else 0.0
+            live = np.flatnonzero(alive)
+            fresh = [j for j in live if hist[j][-1][0] == prev_u]
+            # 1. from the previous speed (secant predictor), all branches at once
+            q0 = np.array([hist[j][-1][2] for j in fresh]).reshape(-1, m)
+            _batch(model, u, fresh, [_predict(hist[j], u) for j in fresh], q0, q0,
+                   omega_min, min_correlation, got, codes, n_iter[i])
+            # 2. from the K-search's pair: points that failed, and branches whose
+            #    last converged speed is further back (no continuation from there)
+            retry = [j for j in live if j not in got and s_ok[j]]
         else:
-            starts, q0 = search_lam[i, cols], search_Q[i, cols]
-        lam1, q1, code, it = pk_newton(model, np.full(cols.size, u), starts, q0, omega_min[cols])
-        ref = q0
-        ok = (code == 0) & (_corr_rows(ref, q1) >= min_correlation)
-        n_iter[i, cols] = it
-        for r, j in enumerate(cols):
-            if ok[r]:
-                got = (complex(lam1[r]), q1[r], 0)
-            elif not continuation:
-                got = (None, None, code[r])
-            else:
-                retries += 1
-                # halve the step only from the previous speed (after a failed
-                # point the gap only grows)
-                fresh = i > 0 and hist[j][-1][0] == U[i - 1]
-                got = _retry(model, hist[j], u, search_lam[i, j], search_Q[i, j],
-                             omega_min[j], min_correlation, code[r],
-                             MAX_HALVINGS if fresh else -1)
-            lam_j, q_j, why = got
-            if lam_j is None:
-                status[i, j] = "overdamped" if why == 2 else "not converged"
-                if why == 2 and continuation:
-                    alive[j] = False
-                    status[i + 1:, j] = "overdamped"
+            retry = list(np.flatnonzero(s_ok))
+        retries += sum(1 for j in retry if j in codes)
+        refs = np.array([hist[j][-1][2] if (continuation and j in codes) else search_Q[i, j]
+                         for j in retry]).reshape(-1, m)
+        _batch(model, u, retry, search_lam[i, retry], search_Q[i, retry], refs, omega_min,
+               min_correlation, got, codes, n_iter[i])
+        # 3. halved steps from the previous speed, one branch at a time
+        if continuation:
+            for j in fresh:
+                if j not in got:
+                    hit = _halving(model, hist[j], u, omega_min[j], min_correlation)
+                    if hit[0] is not None:
+                        got[j] = hit[:2]
+                    else:
+                        codes[j] = max(codes.get(j, 1), hit[2])
+        for j, code in codes.items():
+            if j in got:
                 continue
+            status[i, j] = "overdamped" if code == 2 else "not converged"
+            if code == 2 and continuation:
+                alive[j] = False
+                status[i + 1:, j] = "overdamped"
+        for j, (lam_j, q_j) in got.items():
             lam[i, j], Q[i, j], status[i, j] = lam_j, q_j, "ok"
             if continuation:
-                hist[j] = [hist[j][-1], (float(u), lam_j, _aligned(q_j, hist[j][-1][2]))]
+                hist[j] = hist[j][-(HISTORY - 1):] + [(float(u), lam_j,
+                                                       _aligned(q_j, hist[j][-1][2]))]
     return PkTable(lam, Q, status, n_iter, retries)
 
 
+def _batch(model, u, cols, starts, q0, refs, omega_min, min_correlation, got, codes, n_iter):
+    """Newton from ``starts`` for the branches ``cols`` at speed u: converged
+    points that keep the shape of ``refs`` (Eq. 15) go into ``got`` (j -> (lam, q)),
+    the others' codes (1 not converged, 2 overdamped) into ``codes``."""
+    if len(cols) == 0:
+        return
+    cols = np.asarray(cols, int)
+    lam1, q1, code, it = pk_newton(model, np.full(cols.size, float(u)),
+                                   np.asarray(starts, complex), q0, omega_min[cols])
+    n_iter[cols] += it
+    ok = (code == 0) & (_corr_rows(refs, q1) >= min_correlation)
+    for r, j in enumerate(cols):
+        if ok[r]:
+            got[int(j)] = (complex(lam1[r]), q1[r])
+            codes.pop(int(j), None)
+        else:
+            codes[int(j)] = max(codes.get(int(j), 1), int(code[r]) or 1)
+
+
 def _predict(h, u):
-    """Secant prediction of lambda at u from the last (up to two) states."""
-    if len(h) < 2 or h[1][0] == h[0][0]:
+    """lambda at u extrapolated from the last (up to three) converged states:
+    the polynomial through them (Lagrange form)."""
+    us = [x[0] for x in h]
+    if len(set(us)) < len(us):
         return h[-1][1]
-    (ua, la, _), (ub, lb, _) = h
-    return lb + (lb - la) * (u - ub) / (ub - ua)
+    out = 0j
+    for a, (ua, la, _) in enumerate(h):
+        w = 1.0
+        for b_, ub in enumerate(us):
+            if b_ != a:
+                w *= (u - ub) / (ua - ub)
+        out += w * la
+    return out
 
 
 def _one(model, u, lam0, q0, omega_min):
@@ -303,23 +346,18 @@ def _one(model, u, lam0, q0, omega_min):
     return complex(lam[0]), q[0], int(code[0])
 
 
-def _retry(model, h, u, s_lam, s_q, omega_min, min_correlation, code, halvings=MAX_HALVINGS):
-    """A point whose continuation failed: from the K-search's pair at u, else by
-    halving the step from the last converged state.  Returns (lam, q, 0) or
+def _halving(model, h, u, omega_min, min_correlation, halvings=MAX_HALVINGS):
+    """A point whose continuation failed: halve the step from the last
+    converged state (up to ``halvings`` times).  Returns (lam, q, 0) or
     (None, None, code) with code 2 when the branch went overdamped."""
-    q_prev = h[-1][2]
-    if np.isfinite(s_lam) and s_lam.imag > 0:
-        lam, q, c = _one(model, u, s_lam, s_q, omega_min)
-        if c == 0 and correlation(q_prev, q) >= min_correlation:
-            return lam, q, 0
     state = list(h)
-    codes = [code]
+    codes = [1]
     n_halved = 0
     target = 0.5 * (state[-1][0] + u)
     while n_halved < halvings:
         lam, q, c = _one(model, target, _predict(state, target), state[-1][2], omega_min)
         if c == 0 and correlation(state[-1][2], q) >= min_correlation:
-            state = [state[-1], (target, lam, _aligned(q, state[-1][2]))]
+            state = state[-(HISTORY - 1):] + [(target, lam, _aligned(q, state[-1][2]))]
             if target == u:
                 return lam, q, 0
             target = u            # the rest of the step at once
