@@ -211,6 +211,9 @@ class Solver:
         Relative accuracy promised for case 1 (30 elements) against the
         continuum closed form, critical speed and frequency (the model's
         discretisation error, 5e-4, included).
+    damping_kind : str
+        What the result's ``damping_ratio`` is (its ``damping_kind``
+        attribute), e.g. the p-k eigenvalue or a measured decay rate.
     blas_threads : int or None
         BLAS threads while solving (None: leave BLAS alone).  The solvers'
         kernels are many small dense operations and sparse triangular solves;

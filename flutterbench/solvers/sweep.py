@@ -81,6 +81,20 @@ class SweepSolver(Solver):
     def _stop_at_flutter(self, ctx) -> bool:
         return False
 
+    def _point_status(self, ctx, state, overdamped=False) -> str:
+        """The result's ``point_status`` of a sweep point (``state`` None: not
+        computed): ``'ok'`` only for a converged eigenvalue with Im > 0; a
+        branch whose eigenvalue went real (Im <= 0, converged or not) is
+        ``'overdamped'``."""
+        if overdamped or (state is not None and state.overdamped):
+            return "overdamped"
+        if state is None:
+            return "not reached"
+        lam = complex(state.lam)
+        if np.isfinite(lam) and not lam.imag > 0:
+            return "overdamped"
+        return "ok" if state.converged and np.isfinite(lam) else "not converged"
+
     def _shows_progress(self, ctx) -> bool:
         return True
 
@@ -148,7 +162,11 @@ class SweepSolver(Solver):
                       converged=table.field("converged", bool),
                       n_iterations=table.field("n_iter", int),
                       correlation=table.field("correlation", float), energy=energy,
-                      notes=table.notes, method=f"{self.name} sweep, onset by root finding")
+                      notes=table.notes, method=f"{self.name} sweep, onset by root finding",
+                      status=np.array([[self._point_status(ctx, s, table.over[i, c])
+                                        for c, s in enumerate(row)]
+                                       for i, row in enumerate(table.states)],
+                                      dtype=object).reshape(len(table.U), -1))
         if table.over.any():
             out.variables["overdamped"] = (
                 ("wind_speed", "mode"), table.over,

@@ -17,6 +17,9 @@ from .tracking import TrackState, advance, iterate_frequency, locate_onset
 class FrequencyIteration(SweepSolver):
     """Sweep hooks of the frequency iteration on a basis (see the module docstring)."""
 
+    damping_kind = ("p-k: physical in-wind eigenvalue (the derivatives read at the response "
+                    "frequency), converged frequency iteration at each speed")
+
     def _start(self, ctx, j):
         lam, vec = ctx.basis.initial(j)
         return TrackState(0.0, lam, vec)

@@ -56,6 +56,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..base import number
 from ..frequency.physical import PhysicalBasis
 from ..frequency.tracking import IterationOptions
@@ -94,6 +96,11 @@ class TimeDomainSolver(SweepSolver):
     (the paper's Figs. 9-11)."""
 
     name = "time-domain"
+    damping_kind = ("decay rate of the simulated free response: -growth / |lambda| of the "
+                    "growth rate and frequency measured on the integrated modal coordinate, "
+                    "the aeroelastic matrices held at the mode's frequency (frequency='eigen': "
+                    "the p-k frequency iteration's; 'response': the measured response "
+                    "frequency's fixed point)")
     description = ("full-order Newmark (average acceleration) free response at the mode's "
                    "response frequency; growth measured on the response, onset by root "
                    "finding")
@@ -205,6 +212,12 @@ class TimeDomainSolver(SweepSolver):
 
     def _tolerance(self, ctx):
         return ctx.growth_tol
+
+    def _point_status(self, ctx, point, overdamped=False):
+        st = getattr(point, "state", None)
+        if st is not None and np.isfinite(st.lam) and not st.lam.imag > 0:
+            return "overdamped"      # the frequency-domain branch lost its oscillation
+        return super()._point_status(ctx, point, overdamped)
 
     def _stop_at_flutter(self, ctx):
         return ctx.stop_at_flutter
