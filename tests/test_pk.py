@@ -191,3 +191,21 @@ def test_overdamped_branches_are_nan_in_both_multimode_algorithms():
         assert np.isnan(ds.frequency.values[bad]).all()
         assert np.isnan(ds.damping_ratio.values[bad]).all()
         assert not (ds.frequency.values[bad] == 0).any()
+
+
+def test_eigenvalue_figures_say_what_the_eigenvalues_are():
+    pytest.importorskip("matplotlib")
+    from flutterbench.harness.figures import eigenvalue_kind, fig_eigenvalues
+    problem = build_problem(get_case("case1"), n_modes=6)
+    U = np.arange(0.0, 181.0, 30.0)
+    pair = {"multimode": _quiet(solve, problem, "multimode", wind_speeds=U, certify=False),
+            "iteration": _quiet(solve, problem, "multimode", wind_speeds=U, certify=False,
+                                algorithm="iteration")}
+    assert eigenvalue_kind(pair) == "every curve the physical in-wind (p-k) eigenvalue"
+    fig = fig_eigenvalues(pair, "t")
+    texts = [t.get_text() for ax in fig.axes for t in ax.texts]
+    assert any("physical in-wind (p-k)" in t for t in texts)
+    other = dict(pair)
+    other["iteration"] = pair["iteration"].copy()
+    other["iteration"]["damping_ratio"].attrs["damping_kind"] = "decay rate"
+    assert "decay rate" in eigenvalue_kind(other)

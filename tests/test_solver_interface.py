@@ -220,3 +220,22 @@ def test_plugin_is_picked_up_by_the_cli(fake_plugins, capsys):
                  "--json"]) == 0
     s = json.loads(capsys.readouterr().out)
     assert s["status"] == "flutter" and 130 < s["critical_wind_speed"] < 145
+
+
+@pytest.mark.parametrize("name", sorted(SOLVERS))
+def test_points_without_an_eigenvalue_are_nan_with_a_reason(name, results):
+    """Every solver's table: NaN frequency and damping (never 0) wherever a
+    point has no converged oscillatory eigenvalue, and the reason."""
+    from flutterbench.results.schema import POINT_STATUS
+    ds = results(name)
+    status = ds["point_status"].values
+    assert set(status.ravel()) <= set(POINT_STATUS)
+    bad = status != "ok"
+    for v in ("frequency", "damping_ratio"):
+        assert np.isnan(ds[v].values[bad]).all(), v
+        assert np.isfinite(ds[v].values[~bad]).all(), v
+    assert (ds.converged.values[~bad]).all()
+    kind = ds["damping_ratio"].attrs["damping_kind"]
+    assert kind
+    if name in solver_registry.BUILTIN:
+        assert kind != Solver.damping_kind, kind              # every built-in says which

@@ -37,6 +37,15 @@ def fig_derivatives(derivatives=None, reduced_velocities=None, convention="full-
     return fig
 
 
+def eigenvalue_kind(results: dict) -> str:
+    """What the eigenvalues of a figure's results are, from their ``damping_kind``."""
+    kinds = [ds["damping_ratio"].attrs.get("damping_kind", "") for ds in results.values()]
+    if kinds and all(k.startswith("p-k") for k in kinds):
+        return "every curve the physical in-wind (p-k) eigenvalue"
+    return "eigenvalues of different kinds: " + "; ".join(
+        f"{n}: {k or 'not stated'}" for n, k in zip(results, kinds))
+
+
 def fig_eigenvalues(results: dict, title, modes=None):
     """Real and imaginary parts of the tracked eigenvalues vs wind speed
     (Fig. 7, 18, 22-24); one line style per solver, the critical point marked."""
@@ -47,7 +56,9 @@ def fig_eigenvalues(results: dict, title, modes=None):
         sel = ds if modes is None else ds.sel(mode=[m for m in modes if m in ds.mode])
         for k, mode in enumerate(sel.mode.values):
             lam = sel.eigenvalue.sel(mode=mode).values.copy()
-            lam[~sel.converged.sel(mode=mode).values] = np.nan  # unconverged / overdamped
+            ok = (sel.point_status.sel(mode=mode).values == "ok" if "point_status" in sel
+                  else sel.converged.sel(mode=mode).values)
+            lam[~ok] = np.nan  # unconverged / overdamped
             lab = f"{mode} {sel.mode_label.sel(mode=mode).item()}" if ls == "-" else None
             c = f"C{k % 10}"
             ax_re.plot(sel.wind_speed, lam.real, ls, color=c, lw=1.2, label=lab)
@@ -68,8 +79,8 @@ def fig_eigenvalues(results: dict, title, modes=None):
     ax_re.legend(fontsize=7, ncol=2, title="mode (solid: " + next(iter(results)) + ")")
     others = list(results)[1:]
     if others:
-        ax_im.text(0.02, 0.02, "dashed: " + ", ".join(others) + " (k-method damping off "
-                   "the critical point)", transform=ax_im.transAxes, fontsize=8)
+        ax_im.text(0.02, 0.02, "dashed: " + ", ".join(others) + f" ({eigenvalue_kind(results)})",
+                   transform=ax_im.transAxes, fontsize=8)
     for ax in (ax_re, ax_im):
         ax.grid(alpha=0.3)
     fig.suptitle(title)

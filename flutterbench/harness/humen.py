@@ -32,7 +32,7 @@ from ..cases.humen import DAMPING_RATIO, humen
 from .bridges import (add_flutter_rows, add_text_rows, critical, eigen_solves,
                       flutter_mode_correlation, has_lateral, rayleigh_note, solve_pair,
                       tracked_modes)
-from .figures import fig_eigenvalues
+from .figures import eigenvalue_kind, fig_eigenvalues
 from .reference import load_reference, text_result
 from .reproduce import PartResult, register_part
 from .table import Table
@@ -192,10 +192,11 @@ def _part_table4(cfg, overrides):
         fo, mm = res[f"humen_table4_{key}_full-order"], res[f"humen_table4_{key}_multimode"]
         given = (overrides or {}).get(f"humen@{angle}") or (overrides or {}).get("humen")
         stand_in = "" if given else "stand-in: Theodorsen"
+        pair = {"full-order": fo, "multimode": mm}
         figs[f"{fig}_humen_eigenvalues_{key}"] = fig_eigenvalues(
-            {"full-order": fo, "multimode": mm},
+            pair,
             f"Humen Bridge: complex eigenvalues, derivatives at {angle} deg, 0.5 % damping "
-            f"(Fig. {fig[3:]}){' - ' + stand_in if stand_in else ''}",
+            f"(Fig. {fig[3:]}; {eigenvalue_kind(pair)}){' - ' + stand_in if stand_in else ''}",
             modes=[int(m) for m in fo.mode.values])
     return PartResult(tables=[t], datasets=res, figures=figs)
 
