@@ -6,8 +6,13 @@ coordinates) needs one dense eigen-solve per K and no iteration
 (:mod:`.frequency.ksearch`).  :class:`ReducedFrequencySolver` owns the
 K-search: branch tracking over the K grid, the first onset of every branch
 (with dips of its damping between grid points refined), the per-speed table
-(skipped with ``critical_only=True``) and the result.  A subclass provides
-one hook:
+and the result.  The table holds the physical p-k eigenvalue of every branch
+at every speed (:mod:`.frequency.pk`, continued from still air along the
+speeds); the K-method's value there (``lambda = i w`` at ``U = B Re(w) / K``,
+the search function) is kept as ``k_method_damping``.  With
+``critical_only=True`` the table has the critical branch at U_cr (1 -+
+:data:`CRITICAL_BRACKET`) and at U_cr only, each point from the K-search's
+pair.  A subclass provides one hook:
 
 ``_reduced_model(ctx, job) -> Reduced``
     The :class:`~.frequency.ksearch.ReducedModel` and the map from its

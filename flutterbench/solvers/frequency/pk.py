@@ -19,14 +19,19 @@ two agree exactly at the flutter point.
 :func:`pk_table` follows every branch along the wind speeds: it starts from
 the still-air eigenpair of the branch's natural mode (or, for a table
 without continuation, from the K-search's pair at each speed), predicts the
-next speed by the secant through the last two converged speeds and corrects
-by Newton's method on the bordered system ``T q = 0``, ``c^H q = 1`` in the
-unknowns (sigma, w, q), all branches of a speed at once (batched m x m
-solves).  A speed whose Newton iteration fails or lands on a shape that does
-not continue the branch (Eq. 15 below ``min_correlation``) is retried from
-the K-search's pair at that speed, then by halving the step (as the frequency
-iteration of :func:`.tracking.advance` does).  A branch whose frequency goes
-to zero (overdamped) is not tracked further.
+next speed by the polynomial through the last three converged speeds and
+corrects by Newton's method on the bordered system ``T q = 0``, ``c^H q = 1``
+in the unknowns (sigma, w, q), all branches of a speed at once (batched m x m
+solves; the slopes of ``Ks``, ``Cs`` in K, by central differences, are taken
+again only once K has moved by :data:`SLOPE_DRIFT`).  A point whose Newton
+iteration fails or lands on a shape that does not continue the branch
+(Eq. 15 below ``min_correlation``) is retried from the K-search's pair at
+that speed, then by halving the step from the previous speed (as the
+frequency iteration of :func:`.tracking.advance` does); a branch whose last
+converged point lies further back is tried from the K-search's pair only.
+A branch whose frequency goes to zero (overdamped: Newton's iterate
+reaches :data:`OVERDAMPED_FRACTION` of its still-air frequency) is not
+tracked further.
 
 Each point gets a status (:data:`STATUS`): the result's ``point_status``.
 """
@@ -36,10 +41,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...results.schema import POINT_STATUS
 from .tracking import correlation
 
-#: the per-point statuses of a table (also those of the result schema)
-STATUS = ("ok", "overdamped", "not converged", "not reached")
+#: the per-point statuses of a table (those of the result schema)
+STATUS = tuple(POINT_STATUS)
 #: Newton steps per solve, and the convergence tolerance (relative step in lambda)
 PK_ITER = 10
 PK_TOL = 1e-12
@@ -53,7 +59,7 @@ OVERDAMPED_FRACTION = 1e-3
 #: converged states a branch's predictor extrapolates from (3: quadratic)
 HISTORY = 3
 #: halvings of a step whose continuation fails, and Newton steps per retry
-MAX_HALVINGS = 5
+MAX_HALVINGS = 6
 RETRY_ITER = 10
 #: relative step of the central differences of the aerodynamics in K
 AERO_STEP = 1e-5
@@ -253,7 +259,7 @@ def pk_table(model, still, wind_speeds, search_lam, search_Q, *, continuation=Tr
     status = np.full((n, b), "not reached", dtype=object)
     n_iter = np.zeros((n, b), int)
     omega_min = OVERDAMPED_FRACTION * np.abs(np.asarray(lam_s0, complex))
-    # the last two converged states of each branch: (U, lam, q)
+    # the last HISTORY converged states of each branch: (U, lam, q)
     hist = [[(0.0, complex(lam_s0[j]), np.asarray(Q_s0[j], complex))] for j in range(b)]
     alive = np.ones(b, bool)
     retries = 0
@@ -289,7 +295,7 @@ def pk_table(model, still, wind_speeds, search_lam, search_Q, *, continuation=Tr
                     if hit[0] is not None:
                         got[j] = hit[:2]
                     else:
-                        codes[j] = max(codes.get(j, 1), hit[2])
+                        codes[j] = hit[2]          # the smallest sub-step decides
         for j, code in codes.items():
             if j in got:
                 continue
@@ -321,7 +327,7 @@ def _batch(model, u, cols, starts, q0, refs, omega_min, min_correlation, got, co
             got[int(j)] = (complex(lam1[r]), q1[r])
             codes.pop(int(j), None)
         else:
-            codes[int(j)] = max(codes.get(int(j), 1), int(code[r]) or 1)
+            codes[int(j)] = int(code[r]) or 1        # the latest attempt decides
 
 
 def _predict(h, u):
@@ -347,14 +353,16 @@ def _one(model, u, lam0, q0, omega_min):
 
 
 def _halving(model, h, u, omega_min, min_correlation, halvings=MAX_HALVINGS):
-    """A point whose continuation failed: halve the step from the last
-    converged state (up to ``halvings`` times).  Returns (lam, q, 0) or
-    (None, None, code) with code 2 when the branch went overdamped."""
+    """A point whose continuation failed: sub-steps from the last converged
+    state, halved on failure down to ``2**-halvings`` of the step (as
+    :func:`.tracking.advance` splits its steps).  Returns (lam, q, 0), or
+    (None, None, code) with code 2 when the smallest sub-step tried went
+    overdamped, 1 otherwise."""
     state = list(h)
-    codes = [1]
-    n_halved = 0
+    min_step = (u - state[-1][0]) * 0.5 ** halvings
     target = 0.5 * (state[-1][0] + u)
-    while n_halved < halvings:
+    code = 1
+    for _ in range(4 * halvings):
         lam, q, c = _one(model, target, _predict(state, target), state[-1][2], omega_min)
         if c == 0 and correlation(state[-1][2], q) >= min_correlation:
             state = state[-(HISTORY - 1):] + [(target, lam, _aligned(q, state[-1][2]))]
@@ -362,7 +370,9 @@ def _halving(model, h, u, omega_min, min_correlation, halvings=MAX_HALVINGS):
                 return lam, q, 0
             target = u            # the rest of the step at once
             continue
-        codes.append(c)
-        n_halved += 1
-        target = 0.5 * (state[-1][0] + target)
-    return None, None, (2 if 2 in codes else 1)
+        code = c or 1
+        step = 0.5 * (target - state[-1][0])
+        if step < min_step:
+            break
+        target = state[-1][0] + step
+    return None, None, (2 if code == 2 else 1)
