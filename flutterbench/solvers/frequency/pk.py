@@ -60,7 +60,9 @@ OVERDAMPED_FRACTION = 1e-3
 HISTORY = 3
 #: halvings of a step whose continuation fails, and Newton steps per retry
 MAX_HALVINGS = 6
-RETRY_ITER = 10
+RETRY_ITER = 8
+#: Newton steps all the sub-steps of one point may spend
+HALVING_BUDGET = 48
 #: relative step of the central differences of the aerodynamics in K
 AERO_STEP = 1e-5
 #: the slopes in K are taken again once K has moved this much (relative)
@@ -347,9 +349,9 @@ def _predict(h, u):
 
 
 def _one(model, u, lam0, q0, omega_min):
-    lam, q, code, _ = pk_newton(model, np.array([u]), np.array([lam0]), np.array([q0]),
-                                np.array([omega_min]), max_iter=RETRY_ITER)
-    return complex(lam[0]), q[0], int(code[0])
+    lam, q, code, it = pk_newton(model, np.array([u]), np.array([lam0]), np.array([q0]),
+                                 np.array([omega_min]), max_iter=RETRY_ITER)
+    return complex(lam[0]), q[0], int(code[0]), int(it[0])
 
 
 def _halving(model, h, u, omega_min, min_correlation, halvings=MAX_HALVINGS):
@@ -361,9 +363,10 @@ def _halving(model, h, u, omega_min, min_correlation, halvings=MAX_HALVINGS):
     state = list(h)
     min_step = (u - state[-1][0]) * 0.5 ** halvings
     target = 0.5 * (state[-1][0] + u)
-    code = 1
-    for _ in range(4 * halvings):
-        lam, q, c = _one(model, target, _predict(state, target), state[-1][2], omega_min)
+    code, spent = 1, 0
+    while spent < HALVING_BUDGET:
+        lam, q, c, it = _one(model, target, _predict(state, target), state[-1][2], omega_min)
+        spent += it
         if c == 0 and correlation(state[-1][2], q) >= min_correlation:
             state = state[-(HISTORY - 1):] + [(target, lam, _aligned(q, state[-1][2]))]
             if target == u:
