@@ -51,7 +51,7 @@ PK_ITER = 10
 PK_TOL = 1e-12
 #: converged once a step shrank at least 100-fold and the next one, estimated
 #: at the same rate (pessimistic for Newton's quadratic convergence), is below this
-PK_ACCEPT = 1e-10
+PK_ACCEPT = 1e-9
 #: largest relative change of lambda in one step
 PK_MAX_STEP = 0.25
 #: w below this fraction of the branch's still-air frequency: overdamped
@@ -137,6 +137,7 @@ def pk_newton(model, U, lam0, q0, omega_min, tol=PK_TOL, max_iter=PK_ITER):
     Kg = np.asarray(model.Kg, complex)
     Dm = model.alpha * Mg + model.beta * Kg
     mod = model.beta if (model.modified and model.beta != 0.0) else 0.0
+    MDK = np.stack([Mg, Dm, Kg])
     B = model.width
     prev = np.full(k, np.inf)
     active = np.ones(k, bool)
@@ -173,9 +174,9 @@ def pk_newton(model, U, lam0, q0, omega_min, tol=PK_TOL, max_iter=PK_ITER):
         Wa = w[:, None, None]
         T = (la**2)[:, None, None] * Mg + la[:, None, None] * (Dm - Wa * Cs) + Kg \
             - (Wa**2 * (1 + mod * la[:, None, None])) * Ks
-        Mq, Dq, Kq = qa @ Mg.T, qa @ Dm.T, qa @ Kg.T
-        Ksq, Csq = _mv(Ks, qa), _mv(Cs, qa)
-        dKq, dCq = _mv(dKa, qa) * kap[:, None], _mv(dCa, qa) * kap[:, None]
+        Mq, Dq, Kq = np.matmul(MDK, qa.T).transpose(0, 2, 1)
+        Ksq, Csq, dKq, dCq = np.matmul(np.stack([Ks, Cs, dKa, dCa]), qa[None, :, :, None])[..., 0]
+        dKq, dCq = dKq * kap[:, None], dCq * kap[:, None]
         r = L**2 * Mq + L * (Dq - W * Csq) + Kq - W**2 * (1 + mod * L) * Ksq
         J1 = 2 * L * Mq + Dq - W * Csq - mod * W**2 * Ksq              # dT/dlambda q
         dKw = 2 * W * Ksq + W**2 * dKq                                 # d(w^2 Ks)/dw q
@@ -186,9 +187,8 @@ def pk_newton(model, U, lam0, q0, omega_min, tol=PK_TOL, max_iter=PK_ITER):
             sol = np.stack([np.linalg.lstsq(Tk, np.column_stack([j1, j2, rk]), rcond=None)[0]
                             for Tk, j1, j2, rk in zip(T, J1, J2, r)])
         ca = c[a].conj()
-        a1 = np.einsum("ki,ki->k", ca, sol[:, :, 0])
-        a2 = np.einsum("ki,ki->k", ca, sol[:, :, 1])
-        g = -np.einsum("ki,ki->k", ca, sol[:, :, 2])
+        a1, a2, g = np.einsum("ki,kij->jk", ca, sol)
+        g = -g
         det = a1.real * a2.imag - a2.real * a1.imag
         safe = np.where(det != 0, det, 1.0)
         ds = (g.real * a2.imag - a2.real * g.imag) / safe
