@@ -51,7 +51,7 @@ PK_ITER = 10
 PK_TOL = 1e-12
 #: converged once a step shrank at least 100-fold and the next one, estimated
 #: at the same rate (pessimistic for Newton's quadratic convergence), is below this
-PK_ACCEPT = 1e-9
+PK_ACCEPT = 1e-8
 #: largest relative change of lambda in one step
 PK_MAX_STEP = 0.25
 #: w below this fraction of the branch's still-air frequency: overdamped
@@ -276,8 +276,9 @@ def pk_table(model, still, wind_speeds, search_lam, search_Q, *, continuation=Tr
             live = np.flatnonzero(alive)
             fresh = [j for j in live if hist[j][-1][0] == prev_u]
             # 1. from the previous speed (secant predictor), all branches at once
-            q0 = np.array([hist[j][-1][2] for j in fresh]).reshape(-1, m)
-            _batch(model, u, fresh, [_predict(hist[j], u) for j in fresh], q0, q0,
+            q0 = np.array([_predict_shape(hist[j], u) for j in fresh]).reshape(-1, m)
+            ref = np.array([hist[j][-1][2] for j in fresh]).reshape(-1, m)
+            _batch(model, u, fresh, [_predict(hist[j], u) for j in fresh], q0, ref,
                    omega_min, min_correlation, got, codes, n_iter[i])
             # 2. from the K-search's pair: points that failed, and branches whose
             #    last converged speed is further back (no continuation from there)
@@ -332,20 +333,32 @@ def _batch(model, u, cols, starts, q0, refs, omega_min, min_correlation, got, co
             codes[int(j)] = int(code[r]) or 1        # the latest attempt decides
 
 
+def _weights(us, u):
+    """Lagrange weights at u of the polynomial through the speeds us."""
+    w = np.ones(len(us))
+    for a, ua in enumerate(us):
+        for b_, ub in enumerate(us):
+            if b_ != a:
+                w[a] *= (u - ub) / (ua - ub)
+    return w
+
+
 def _predict(h, u):
-    """lambda at u extrapolated from the last (up to three) converged states:
-    the polynomial through them (Lagrange form)."""
+    """lambda at u extrapolated from the last (up to :data:`HISTORY`) converged
+    states: the polynomial through them."""
     us = [x[0] for x in h]
     if len(set(us)) < len(us):
         return h[-1][1]
-    out = 0j
-    for a, (ua, la, _) in enumerate(h):
-        w = 1.0
-        for b_, ub in enumerate(us):
-            if b_ != a:
-                w *= (u - ub) / (ua - ub)
-        out += w * la
-    return out
+    return complex(_weights(us, u) @ np.array([x[1] for x in h]))
+
+
+def _predict_shape(h, u):
+    """The shape at u extrapolated as lambda (the states' shapes are phase-aligned)."""
+    us = [x[0] for x in h]
+    if len(set(us)) < len(us):
+        return h[-1][2]
+    q = _weights(us, u) @ np.array([x[2] for x in h])
+    return q / np.linalg.norm(q)
 
 
 def _one(model, u, lam0, q0, omega_min):
