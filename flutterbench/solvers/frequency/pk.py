@@ -62,7 +62,7 @@ HISTORY = 3
 MAX_HALVINGS = 6
 RETRY_ITER = 8
 #: Newton steps all the sub-steps of one point may spend
-HALVING_BUDGET = 48
+HALVING_BUDGET = 32
 #: relative step of the central differences of the aerodynamics in K
 AERO_STEP = 1e-5
 #: the slopes in K are taken again once K has moved this much (relative)
