@@ -154,6 +154,12 @@ class Outcome:
         Sentences for the result's ``status_reason`` (e.g. a fallback).
     method : str
         How the critical point was found.
+    status : ndarray of str, shape (n, m), optional
+        Per-point status (``"ok"``, ``"overdamped"``, ``"not converged"``,
+        ``"not reached"``; :data:`flutterbench.results.schema.POINT_STATUS`);
+        default: from ``converged`` and the eigenvalue.
+    damping_kind : str
+        What ``damping_ratio`` is (default: the solver's :attr:`Solver.damping_kind`).
     """
 
     wind_speed: np.ndarray
@@ -169,6 +175,8 @@ class Outcome:
     attrs: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
     method: str = ""
+    status: np.ndarray | None = None
+    damping_kind: str = ""
 
 
 @dataclass
@@ -204,6 +212,9 @@ class Solver:
         Relative accuracy promised for case 1 (30 elements) against the
         continuum closed form, critical speed and frequency (the model's
         discretisation error, 5e-4, included).
+    damping_kind : str
+        What the result's ``damping_ratio`` is (its ``damping_kind``
+        attribute), e.g. the p-k eigenvalue or a measured decay rate.
     blas_threads : int or None
         BLAS threads while solving (None: leave BLAS alone).  The solvers'
         kernels are many small dense operations and sparse triangular solves;
@@ -219,6 +230,8 @@ class Solver:
     rtol_frequency: ClassVar[float] = 1e-8
     rtol_critical: ClassVar[float] = 2e-3
     blas_threads: ClassVar[int | None] = 1
+    #: what the result's ``damping_ratio`` is (the ``damping_kind`` attribute)
+    damping_kind: ClassVar[str] = "not stated by the solver"
 
     # ------------------------------------------------------------------ hooks
     def _setup(self, problem, modes):
@@ -427,7 +440,8 @@ class Solver:
             eigenvalue=out.eigenvalue, width=problem.width, converged=out.converged,
             n_iterations=out.n_iterations, correlation=out.correlation,
             energy_share=out.energy, critical=crit.as_dict(), options=options,
-            model=problem.metadata(), extra_attrs=attrs)
+            model=problem.metadata(), extra_attrs=attrs, point_status=out.status,
+            damping_kind=out.damping_kind or self.damping_kind)
         if out.coords:
             ds = ds.assign_coords(out.coords)
         for k, v in out.variables.items():
