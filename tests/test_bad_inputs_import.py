@@ -185,16 +185,25 @@ def _free_port():
         return s.getsockname()[1]
 
 
-def test_scheduler_refused_fails_fast(capsys, study, no_cluster, tmp_path):
-    """It used to retry for 20 s."""
-    import time
+def test_scheduler_refused_fails_fast(capsys, study, no_cluster, tmp_path, monkeypatch):
+    """It used to retry for 20 s (Dask's client retries a refused connection):
+    now one probe connection, with the probe's timeout, refuses the address
+    before any Dask client exists (``no_cluster``).  How long that takes is
+    measured in ``benchmarks/bench_scheduler_probe.py``, not asserted here."""
+    from flutterbench.studies import engine
+    attempts = []
+    connect = socket.create_connection
+
+    def counted(address, timeout=None, *args, **kwargs):
+        attempts.append(timeout)
+        return connect(address, timeout, *args, **kwargs)
+    monkeypatch.setattr(socket, "create_connection", counted)
     addr = f"tcp://127.0.0.1:{_free_port()}"
-    t0 = time.monotonic()
     msg = one_line(capsys, ["study", study(), "-o", str(tmp_path / "o.nc"), "--scheduler",
                             addr])
-    assert time.monotonic() - t0 < 5
     assert msg.startswith(f"flutterbench: error: --scheduler {addr}: cannot connect") and \
         "refused" in msg
+    assert attempts == [engine.PROBE_TIMEOUT], attempts
 
 
 @pytest.mark.parametrize("addr, fragment", [
