@@ -511,8 +511,11 @@ def test_reproduce_unwritable_out(capsys, no_parts):
     (edit("span = 300.0", "span = 300000.0"), ["[deck] span = 300000 m is longer than any"]),
 ])
 def test_implausible_values_are_flagged(capsys, files, text, fragments):
+    """The case file's reader flags the value; the solve still runs (exit 0).
+    The solver is the cheapest (two-mode): on the 300 km deck multimode's
+    K-search ran for more than ten minutes, which is not what this tests."""
     f = files(case_toml=text)
-    msg = one_line(capsys, ["solve", f["case_toml"], "--solver", "multimode", "--speeds",
+    msg = one_line(capsys, ["solve", f["case_toml"], "--solver", "two-mode", "--speeds",
                             "0:150:50", "--no-certificate"], kind="warning")
     for frag in fragments:
         assert frag in msg, (frag, msg)
