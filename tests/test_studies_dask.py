@@ -252,19 +252,25 @@ def _resume(out, rows, scheduler):
 
 
 @pytest.fixture(scope="module")
-def resumed():
-    return {}
+def uninterrupted(tmp_path_factory, scheduler):
+    """The LONG study run to the end without interruption (the reference of
+    every interrupted and resumed run, whichever test runs first or alone)."""
+    d = tmp_path_factory.mktemp("long")
+    return run_study(parse_study(LONG), d / "long.nc", scheduler=scheduler, progress=False)
 
 
-def test_killed_study_resumes_missing_points_only(tmp_path, scheduler, resumed):
+def test_killed_study_resumes_missing_points_only(tmp_path, scheduler, uninterrupted):
     out, rows, code, _ = _interrupt(tmp_path, signal.SIGKILL)
     assert code == -signal.SIGKILL
-    resumed["kill"] = _resume(out, rows, scheduler)
+    ds = _resume(out, rows, scheduler)
+    xr.testing.assert_identical(data_only(ds), data_only(uninterrupted))
 
 
-def test_ctrl_c_leaves_valid_checkpoint(tmp_path, scheduler, resumed):
+def test_ctrl_c_leaves_valid_checkpoint(tmp_path, scheduler, uninterrupted):
+    """Ctrl-C (SIGINT to the study's own process group, in a subprocess of
+    its own): exit code 130, a valid checkpoint, and the resumed study equal
+    to the uninterrupted one."""
     out, rows, code, err = _interrupt(tmp_path, signal.SIGINT, min_parts=2)
     assert code == 130 and "interrupted" in err
     ds = _resume(out, rows, scheduler)
-    if "kill" in resumed:   # interrupted at other points: the same results
-        xr.testing.assert_identical(data_only(ds), data_only(resumed["kill"]))
+    xr.testing.assert_identical(data_only(ds), data_only(uninterrupted))
