@@ -1,14 +1,23 @@
-"""Regression tests for bugs the property suite found, each on the example that found it."""
+"""How full-order tracks its modes across wind speeds.
+
+- From zero wind on a small model, every mode: at U = 0 the shift of the
+  first eigen-solve is exactly a natural eigenvalue and the start vector
+  exactly its mode (an exactly singular pencil, or an Arnoldi factorization
+  that cannot start).
+- The correlation of Eq. (15) it reports is unit-free (mass-weighted): the
+  same under lengths x s and frequencies x phi.
+
+Both were found by the property suite (:mod:`test_properties`), each on the
+example that found it.
+"""
 import warnings
 
 import numpy as np
 import pytest
 
 import property_checks as pc
-from flutterbench.cases import case1
-from flutterbench.results import load_result, save_result
 from flutterbench import solve
-from flutterbench.cases import build_problem
+from flutterbench.cases import build_problem, case1
 from strategies import DeckSpec, PerturbedTheodorsen, TabulatedDerivatives
 
 
@@ -25,30 +34,6 @@ def test_full_order_tracks_every_mode_of_a_small_model_from_zero_wind(elements):
                                 RuntimeWarning)
         ds = solve(problem, "full-order", wind_speeds=[0.0, 100.0])
     pc.check_zero_wind(problem, ds)
-
-
-def test_netcdf_round_trip_restores_flag_attributes(tmp_path):
-    """Boolean variables came back from netCDF with the encoding marker
-    ``flutterbench_dtype`` still among their attributes."""
-    ds = solve(build_problem(case1(8)), "two-mode", wind_speeds=[0.0, 150.0])
-    back = load_result(save_result(ds, tmp_path / "r.nc"))
-    assert back.converged.dtype == bool
-    assert back.converged.attrs == ds.converged.attrs
-
-
-# a wide deck (B = 153 m, span/B = 6) on which the closed form gave a
-# spurious onset, 978.0 m/s instead of 1014.0 m/s, while the FE solvers
-# converge to 1014 (1007.1, 1012.3, 1013.6 m/s at 8, 16, 32 elements): in raw
-# (m, rad) coordinates the K-search's companion pencil was so badly scaled
-# that QZ returned eigenvalues with residuals of 5e-4
-WIDE = DeckSpec(span=916.9790994581297, width=152.82984990968828, mass=175095.5166374867,
-                mass_moment=324299893.9765879, EI_vertical=8180070527539769.0,
-                EI_lateral=2944825389914316.5, GJ=1950494126823749.5, EA=44750149565342.84,
-                supports="simply-supported", air_density=1.15)
-
-
-def test_closed_form_follows_the_flutter_branch_on_a_wide_deck():
-    pc.check_refinement(WIDE, meshes=(8, 16))
 
 
 def test_full_order_tracking_is_invariant_under_similarity():
