@@ -10,6 +10,7 @@ property can fail.
 from __future__ import annotations
 
 import dataclasses
+import warnings
 
 import numpy as np
 import scipy.sparse as sp
@@ -296,6 +297,26 @@ def _assert_scaled(name, a, b, length, frequency, rtol):
             f"{name}: U_cr {ua!r} -> {ub!r}, expected x {length * frequency:.6g}")
         assert _rel(fb, frequency * fa) <= rtol, (
             f"{name}: f_cr {fa!r} -> {fb!r}, expected x {frequency:.6g}")
+
+
+def check_unit_free_tracking(spec, derivatives, length, frequency, elements=8, mode=3):
+    """full-order's Eq. (15) correlations of natural mode ``mode`` (1-based)
+    and its critical speed are the same (correlations to 1e-6) and scaled
+    (U_cr x s phi to 1e-6) when lengths are scaled by ``length`` and
+    frequencies by ``frequency``: the mass-weighted correlation compares
+    kinetic energies and does not depend on the units."""
+    speeds = spec.wind_speeds(9, 2.5)
+    corr, crit = [], []
+    for sp_, U in ((spec, speeds), (spec.scaled(length, frequency),
+                                    speeds * length * frequency)):
+        problem = build_problem(sp_.case(elements, derivatives))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            ds = solve(problem, "full-order", wind_speeds=U, modes=[mode])
+        corr.append(ds.correlation.values[:3, 0])
+        crit.append(float(ds.critical_wind_speed))
+    np.testing.assert_allclose(corr[1], corr[0], rtol=1e-6)
+    assert np.isfinite(crit[0]) and abs(crit[1] / (crit[0] * length * frequency) - 1) < 1e-6
 
 
 # ---------------------------------------------------------------------------

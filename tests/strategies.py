@@ -414,3 +414,25 @@ def static_coefficients(draw):
         drag_slope=draw(_floats(-10.0, 10.0)), lift=draw(_floats(-1.0, 1.0)),
         lift_slope=draw(_floats(-10.0, 10.0)), moment=draw(_floats(-1.0, 1.0)),
         moment_slope=draw(_floats(-10.0, 10.0)))
+
+
+#: a deck with a near-degenerate S-L/S-T pair and lateral-torsional
+#: derivatives on which full-order's tracking depended on the length scale
+#: when Eq. (15) correlated physical eigenvectors without the mass matrix
+#: (metres and radians mixed); scale it by :data:`UNIT_FREE_SCALES`
+UNIT_FREE_DECK = DeckSpec(
+    span=947.0452657484332, width=58.99076038736283, mass=43429.27444226912,
+    mass_moment=12301964.975518825, EI_vertical=2654680418966295.0,
+    EI_lateral=3407017903309196.5, GJ=29565852470718.12, EA=12831162560608.027,
+    supports="clamped-pinned", air_density=1.248)
+#: (lengths x s, frequencies x phi) of the :data:`UNIT_FREE_DECK` example
+UNIT_FREE_SCALES = (3.684315041729221, 2.3551843179337806)
+
+
+def unit_free_derivatives():
+    """The derivative table of the :data:`UNIT_FREE_DECK` example."""
+    base = PerturbedTheodorsen(
+        a=[-0.097, 0.144, -0.0, 0.1, 0.0, -0.012, 0.0, 0.175],
+        b=[0.0, 0.0, -0.197, -0.0, 0.078, -0.114, -0.094, -0.048], K0=1.43,
+        extra=[0.0, 0.0, 0.0118, -0.1, -0.1129, 0.0, -0.0748, 0.0, 0.0, -0.0716])
+    return TabulatedDerivatives.sample(base, np.geomspace(0.5, 60, 16), "paper")

@@ -438,9 +438,10 @@ def test_lowest_flutter_catches_unrefined_dips(monkeypatch, solver):
 def test_unit_free_tracking_catches_plain_correlation(monkeypatch):
     """Eq. (15) in physical coordinates without the mass matrix (metres and
     radians mixed): full-order tracking then depends on the length scale
-    (tests/test_regressions_props.py)."""
-    import test_regressions_props as reg
-    reg.test_full_order_tracking_is_invariant_under_similarity()       # control
+    (tests/test_full_order_tracking.py)."""
+    from strategies import UNIT_FREE_DECK, UNIT_FREE_SCALES, unit_free_derivatives
+    example = (UNIT_FREE_DECK, unit_free_derivatives(), *UNIT_FREE_SCALES)
+    pc.check_unit_free_tracking(*example)       # control
     monkeypatch.setattr(physical.PhysicalBasis, "correlation",
                         lambda self, a, b: tracking.correlation(a, b))
-    assert_caught(reg.test_full_order_tracking_is_invariant_under_similarity)
+    assert_caught(pc.check_unit_free_tracking, *example)
