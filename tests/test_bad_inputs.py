@@ -14,32 +14,13 @@ import pytest
 import flutterbench.cases as cases_pkg
 from flutterbench.cli import main
 
-from test_cli_errors import CASE1, FRAME, ROOT, edit
+from helpers.casefiles import CASE1, FRAME, ROOT, edit
+from helpers.cli import one_line
 
 CABLE = (ROOT / "examples" / "taut_cable.toml").read_text()
 
 TABLE = "U/fB,H1,A2\n1.0,-1.0,-0.05\n4.0,-4.0,0.1\n8.0,-8.0,0.3\n"
 QUICK = ["--solver", "two-mode", "--speeds", "0:150:50", "--no-progress"]
-
-
-def one_line(capsys, argv, kind="error"):
-    """Run the CLI; return its one stderr line (``flutterbench...: <kind>: ...``)."""
-    try:
-        code = main(argv)
-    except SystemExit as exc:  # argparse errors
-        code = exc.code
-    out, err = capsys.readouterr()
-    lines = err.strip().splitlines()
-    assert "Traceback" not in err
-    if kind == "error":
-        assert code == 2, (code, out, err)
-        assert out == "", out
-        assert len(lines) == 1 and ": error: " in lines[0], err
-        return lines[0]
-    assert code == 0, (code, out, err)
-    warn = [ln for ln in lines if ln.startswith("flutterbench: warning: ")]
-    assert warn and len(warn) == len(lines), err
-    return " ".join(warn)
 
 
 @pytest.fixture

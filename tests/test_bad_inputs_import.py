@@ -13,8 +13,8 @@ import pytest
 
 from flutterbench.cli import main
 
-from test_bad_inputs import one_line
-from test_import_files import matrix_case
+from helpers.casefiles import matrix_case
+from helpers.cli import one_line
 
 DOFS = [(n, c) for n in (1, 2, 3) for c in ("uy", "uz", "rx")]
 K9 = (np.diag([2.0, 3.0, 4.0] * 3) - 0.5 * np.eye(9, k=3) - 0.5 * np.eye(9, k=-3))

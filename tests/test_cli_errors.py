@@ -1,53 +1,17 @@
 """Bad input: one-line error naming the problem, exit code 2, no traceback."""
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
 from flutterbench.cli import main
-
-ROOT = Path(__file__).resolve().parents[1]
-CASE1 = (ROOT / "examples" / "case1.toml").read_text()
-
-FRAME = """
-[frame]
-nodes = [[0.0, 0.0, 0.0], [10.0, 0.0, 0.0], [20.0, 0.0, 0.0]]
-[frame.sections.s]
-EA = 1e10
-EI_y = 1e9
-EI_z = 1e9
-GJ = 1e9
-mass = 100.0
-mass_moment = 10.0
-[[frame.beams]]
-nodes = [0, 1, 2]
-section = "s"
-[frame.supports]
-0 = "all"
-"""
-
-
-def run_error(capsys, argv):
-    code = main(argv)
-    out, err = capsys.readouterr()
-    assert code == 2, (code, out, err)
-    assert out == ""
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("flutterbench: error: "), err
-    assert "Traceback" not in err
-    return lines[0]
-
+from helpers.casefiles import CASE1, FRAME, ROOT, edit  # noqa: F401
+from helpers.cli import run_error
 
 def write(tmp_path, text, name="case.toml"):
     p = tmp_path / name
     p.write_text(text)
     return str(p)
-
-
-def edit(old, new, text=CASE1):
-    assert old in text, old
-    return text.replace(old, new)
 
 
 def test_unknown_case_lists_builtins(capsys):

@@ -17,6 +17,8 @@ from flutterbench.cli import main
 from flutterbench.solvers import get_solver
 from flutterbench.structure.model import COMPONENTS
 from flutterbench.structure.sections import build_sections
+from helpers.casefiles import matrix_case
+from helpers.cli import run_error
 
 F_CASE1 = build_problem("case1", n_modes=6).modes.frequencies
 
@@ -173,38 +175,6 @@ def test_rigid_section_fit_is_exact_for_rigid_motion():
 
 
 # --- bad files: one line, exit 2 ---------------------------------------------
-
-def run_error(capsys, argv):
-    code = main(argv)
-    out, err = capsys.readouterr()
-    assert code == 2, (code, out, err)
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("flutterbench: error: "), err
-    assert "Traceback" not in err
-    return lines[0]
-
-
-def _mm(path, A, symmetry="general"):
-    sio.mmwrite(str(path), sp.coo_matrix(A), symmetry=symmetry)
-
-
-def matrix_case(tmp_path, K, M, dofs, nodes, deck, model="", name="case.toml",
-                symmetry="general"):
-    """A matrix-market model in tmp_path: k.mtx, m.mtx, dofs.csv (``dofs``:
-    (node, component) per row), nodes.csv (``nodes``: node ids along x, 10 m
-    apart) and the case file ``name`` (extra ``model`` keys, ``deck`` lines);
-    returns the case file's path."""
-    _mm(tmp_path / "k.mtx", K, symmetry)
-    _mm(tmp_path / "m.mtx", M, symmetry)
-    (tmp_path / "dofs.csv").write_text("".join(f"{n},{c}\n" for n, c in dofs))
-    (tmp_path / "nodes.csv").write_text("".join(f"{n},{10 * i},0,0\n"
-                                                for i, n in enumerate(nodes)))
-    p = tmp_path / name
-    p.write_text(f'[model]\nformat = "matrix-market"\nstiffness = "k.mtx"\nmass = "m.mtx"\n'
-                 f'dofs = "dofs.csv"\nnodes = "nodes.csv"\n{model}'
-                 f'[deck]\nwidth = 1.0\n{deck}')
-    return p
-
 
 def _bad(tmp_path, K, M, dofs, stations="[1, 2]", extra_model=""):
     return matrix_case(tmp_path, K, M, dofs, (1, 2), f"stations = {stations}\n", extra_model,

@@ -15,6 +15,8 @@ import xarray as xr
 import flutterbench as fb
 from flutterbench.cli import main
 from flutterbench.errors import InputTypeError
+from helpers.cli import run_error
+from helpers.plots import close_figures, lines  # noqa: F401 (a fixture)
 
 SOLVERS = ("full-order", "multimode", "two-mode", "time-domain")
 #: few speeds, flutter (137.83 m/s on case1) inside, mode 1 overdamped at the top
@@ -31,15 +33,7 @@ def results():
     return out
 
 
-@pytest.fixture(autouse=True)
-def _close_figures():
-    yield
-    import matplotlib.pyplot as plt
-    plt.close("all")
-
-
-def lines(ax, gid):
-    return [ln for ln in ax.get_lines() if ln.get_gid() == gid]
+pytestmark = pytest.mark.usefixtures("close_figures")
 
 
 def expected_gaps(ds):
@@ -203,15 +197,6 @@ def test_bad_python_input(results):
 
 
 # ----- the command line -------------------------------------------------------
-
-def run_error(capsys, argv):
-    code = main(argv)
-    out, err = capsys.readouterr()
-    assert code == 2, (code, out, err)
-    lines_ = err.strip().splitlines()
-    assert len(lines_) == 1 and lines_[0].startswith("flutterbench: error: "), err
-    return lines_[0]
-
 
 @pytest.fixture(scope="module")
 def saved(results, tmp_path_factory):

@@ -16,6 +16,7 @@ from scipy.integrate import trapezoid
 import flutterbench as fb
 from flutterbench.cli import main
 from flutterbench.errors import InputTypeError
+from helpers.plots import close_figures, lines  # noqa: F401 (a fixture)
 
 COMPONENTS = ("lateral", "vertical", "torsional")
 
@@ -62,15 +63,7 @@ def buffeting_dataset(speeds=(10.0, 20.0, 30.0, 40.0, 50.0, 60.0), u_cr=55.0,
                "Conventions": "CF-1.8"})
 
 
-@pytest.fixture(autouse=True)
-def _close_figures():
-    yield
-    import matplotlib.pyplot as plt
-    plt.close("all")
-
-
-def lines(ax, gid):
-    return [ln for ln in ax.get_lines() if ln.get_gid() == gid]
+pytestmark = pytest.mark.usefixtures("close_figures")
 
 
 def test_rms_and_spectra_at_default_stations_and_speed():

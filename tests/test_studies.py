@@ -184,7 +184,7 @@ def test_scaled_point_equals_single_solve_of_rebuilt_model():
     from flutterbench.aero import ScaledDerivatives
     from flutterbench.cases import build_problem
     from flutterbench.solvers import get_solver
-    from test_problem_variants import scaled_case1
+    from helpers.casefiles import scaled_case1
     s = spec_of('case = "case1"\nsolvers = ["multimode"]\nspeeds = "0:250:10"\n'
                 "damping = 0.01\n[options.multimode]\nmodes = 6\n[grid]\n"
                 "stiffness_scale = [1.1]\nderivative_scale.A2 = [1.3]\n")

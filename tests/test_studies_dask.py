@@ -24,7 +24,7 @@ from flutterbench.solvers import get_solver
 from flutterbench.studies import load_study, parse_study, run_study
 from flutterbench.studies.checkpoint import Checkpoint
 
-from test_problem_variants import scaled_case1
+from helpers.casefiles import scaled_case1
 
 GRID = """\
 case = "case1"
