@@ -26,18 +26,22 @@ from flutterbench.solvers.frequency.physical import PhysicalBasis
 from flutterbench.solvers.frequency.newton import newton
 from flutterbench.solvers.frequency.pencil import Pencil
 from flutterbench.solvers.frequency.tracking import IterationOptions, TrackState, iterate_frequency
+from helpers import shared
 
 SPEEDS = np.arange(0.0, 181.0, 20.0)
 
 
 @pytest.fixture(scope="module")
 def problem():
-    return build_problem(case1(30))
+    """case1(30) with its defaults (built once per session, :mod:`helpers.shared`)."""
+    return shared.case1_problem(30)
 
 
 @pytest.fixture(scope="module")
 def sweep_result(problem):
-    return solve(problem, "full-order", wind_speeds=SPEEDS)
+    """full-order on case 1 over SPEEDS (shared with test_solvers_case1)."""
+    assert np.array_equal(SPEEDS, shared.CASE1_SPEEDS)
+    return shared.case1_sweep("full-order")
 
 
 def _check_critical_only(ds, ref):

@@ -23,19 +23,23 @@ from flutterbench import solve
 from flutterbench.cases import build_problem
 from flutterbench.solvers import get_solver
 from flutterbench.solvers.frequency.two_mode import uniform_beam_closed_form
+from helpers import shared
 
 SPEEDS = np.arange(0.0, 181.0, 20.0)
 
 
 @pytest.fixture(scope="module")
 def problem():
-    return build_problem(case1(30))
+    """case1(30) with its defaults (built once per session, :mod:`helpers.shared`)."""
+    return shared.case1_problem(30)
 
 
 @pytest.fixture(scope="module")
 def results(problem):
-    return {name: solve(problem, name, wind_speeds=SPEEDS)
-            for name in ("full-order", "multimode", "two-mode")}
+    """The three frequency-domain solvers on case 1 over SPEEDS (the full-order
+    sweep is shared with test_full_order_fast)."""
+    assert np.array_equal(SPEEDS, shared.CASE1_SPEEDS)
+    return {name: shared.case1_sweep(name) for name in ("full-order", "multimode", "two-mode")}
 
 
 def test_solvers_agree_on_case1(results):
