@@ -17,6 +17,7 @@ import scipy.sparse.linalg as spla
 from .._memory import format_bytes, physical_memory
 from ..errors import ModelSizeError
 from . import elements as el
+from .kinematics import MECHANISM_SINGULAR_VALUE, deformation_operator, strain_free_motions
 from .model import COMPONENTS, Beam, Truss, Structure, component_index
 
 
@@ -292,37 +293,52 @@ def _drop_empty(T, K, M):
     return T[:, idx].tocsr(), Kr[idx][:, idx], Mr[idx][:, idx], keep
 
 
-#: lowest eigenvalue of the diagonally scaled stiffness, relative to its
-#: norm (largest absolute row sum), below which the structure is a mechanism:
-#: a few times the round-off of double precision.  The diagonal scaling and
-#: the norm make the test independent of the units and of the size of the
-#: stiffnesses (N or kN, m or mm, 1 or 1e9).  A mechanism computes at about
-#: 1e-17; a sound cantilever of 3000 beam elements at 2e-15 (the lowest
-#: eigenvalue falls like (h/L)^4).
-MECHANISM_RELATIVE = 1e-15
+#: pivot of the diagonally scaled stiffness's LDL^T factors, relative to the
+#: DOF's diagonal entry, below which :func:`check_mechanism` runs the
+#: kinematic test (:mod:`.kinematics`).  A cheap screen, not the criterion: a
+#: mechanism's pivot is round-off (measured 1e-16 to 9e-13 for 20 to 12 000
+#: beam elements, growing about like the number of DOFs), but a sound beam's
+#: pivots fall like (h/L)^3 (7e-11 at 3000 elements, 1.1e-12 at 12 000), so
+#: that below this ratio the two overlap and only the kinematics tell them
+#: apart.  Coarse models, whose smallest pivot is well above it, cost one
+#: factorization.
+PIVOT_SCREEN = 1e-8
 
 
 def check_mechanism(K, structure: Structure, dofs, tol=1e-10, T=None):
-    """Raise :class:`MechanismError` if the reduced stiffness is singular,
-    :class:`UnstableStructureError` if it is indefinite (a buckled prestress).
+    """Raise :class:`MechanismError` if the constrained structure can move
+    without straining (singular K), :class:`UnstableStructureError` if its
+    stiffness is indefinite (a buckled prestress).
 
     Parameters
     ----------
     K : sparse matrix, shape (nq, nq)
         Reduced stiffness.
     structure : Structure
-        Named in the message.
+        Named in the message; its elements define the kinematic test.
     dofs : ndarray of int, shape (nq,)
         Full-model index of each reduced DOF (names the DOF that moves).
     tol : float
-        A pivot of the diagonally scaled LU factors below ``tol`` times the
-        largest one counts as zero.
+        A pivot of the diagonally scaled factors below ``-tol`` times the
+        largest one counts as negative (an unstable structure).
     T : sparse matrix, shape (6 n, nq), optional
-        Maps the reduced DOFs to the model's: with it, a buckled structure's
-        message names the element group its buckling mode loses stiffness in.
+        Maps the reduced DOFs to the model's (rigid links included); without
+        it, the reduced DOFs are taken as the model's DOFs ``dofs`` (no rigid
+        links).  With it, a buckled structure's message also names the element
+        group its buckling mode loses stiffness in.
 
-    The message names the dominant component of the free motion and the node
-    that moves most, e.g. "free to move in uy (largest at node 15)".
+    Notes
+    -----
+    The scaled stiffness is factored without numerical pivoting (symmetric
+    ordering, diagonal pivots: ``Ks = L D L^T``, the signs of ``D`` are the
+    signs of the eigenvalues).  If a pivot is below :data:`PIVOT_SCREEN` times
+    its diagonal entry (or the factor is exactly singular), the structure is
+    judged on its kinematics: it is a mechanism if its deformation operator
+    has a singular value below
+    :data:`~.kinematics.MECHANISM_SINGULAR_VALUE` (:mod:`.kinematics`), a
+    test independent of units, stiffness scale and mesh fineness.  The
+    message names the number of free motions, their dominant components and
+    the node that moves most, e.g. "free to move in uy (largest at node 15)".
     """
     d = np.abs(K.diagonal())
     if d.size == 0:
@@ -338,81 +354,43 @@ def check_mechanism(K, structure: Structure, dofs, tol=1e-10, T=None):
     s = sp.diags(1 / np.sqrt(d))
     Ks = (s @ K @ s).tocsc()
     try:
-        # symmetric ordering and diagonal pivots: U's diagonal is D of
-        # Ks = L D L^T, whose signs are the signs of the eigenvalues (Sylvester)
         lu = spla.splu(Ks, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
                        options={"SymmetricMode": True})
         u = lu.U.diagonal()
         big = np.abs(u).max()
-        singular = np.abs(u).min() < tol * big
         negative = int(np.count_nonzero(u < -tol * big))
         if negative and np.array_equal(lu.perm_r, lu.perm_c):
             lost = lost_stiffness(structure, K, T) if T is not None else ""
             raise UnstableStructureError(unstable_message(structure, negative, lost))
+        # Ks has a unit diagonal: a pivot is its ratio to the DOF's diagonal entry
+        small = np.abs(u).min() < PIVOT_SCREEN
     except RuntimeError:  # "Factor is exactly singular"
-        singular = True
-    if not singular:
+        small = True
+    if not small:
         return
-    # a small pivot is also what a finely meshed beam gives (the conditioning
-    # of K grows like (L/h)^4): a mechanism's lowest eigenvalue of the scaled
-    # stiffness is at round-off, a fine beam's about pi^4 (h/L)^4
-    near = _near_null(Ks)
-    if near[0][0] > MECHANISM_RELATIVE * _norm(Ks):
+    if T is None:
+        T = sp.csr_matrix((np.ones(len(dofs)), (np.asarray(dofs), np.arange(len(dofs)))),
+                          shape=(structure.n_dofs, len(dofs)))
+    sigma, V = strain_free_motions(deformation_operator(structure) @ T)
+    null = sigma < MECHANISM_SINGULAR_VALUE
+    if not np.any(null):
         return
     raise MechanismError(
         f"the structure {structure.name!r} is a mechanism after supports are applied: "
-        f"{_free_motion(Ks, dofs, near=near)}; add supports or stiffness")
+        f"{_free_motion(V[:, null], dofs, d)}; add supports or stiffness")
 
 
-def _norm(Ks) -> float:
-    """Largest absolute row sum of a matrix (an upper bound of its eigenvalues)."""
-    return float(np.asarray(abs(Ks).sum(axis=1)).max())
-
-
-#: shift of the inverse iteration of :func:`_near_null`, relative to the norm
-#: of the scaled stiffness: above round-off (the shifted matrix factors
-#: stably), below the lowest eigenvalue of any sound model it must tell from a
-#: mechanism (a fine mesh has many eigenvalues below a larger shift, and the
-#: null vector does not separate from them)
-NEAR_NULL_SHIFT = 1e-14
-
-
-def _near_null(Ks, k=6, max_iter=60, rtol=1e-3):
-    """Lowest eigenvalues (k,) and vectors (n, k) of a diagonally scaled
-    stiffness, by block inverse iteration on ``Ks + mu I`` (mu =
-    :data:`NEAR_NULL_SHIFT` x its norm), iterated until the lowest Ritz value
-    settles (relative ``rtol``, or to round-off)."""
-    n = Ks.shape[0]
-    k = min(k, n)
-    mu = NEAR_NULL_SHIFT * _norm(Ks)
-    lu = spla.splu((Ks + mu * sp.identity(n, format="csc")).tocsc(), permc_spec="COLAMD")
-    X = np.random.default_rng(0).standard_normal((n, k))
-    last = np.inf
-    for _ in range(max_iter):
-        X, _r = np.linalg.qr(lu.solve(X))
-        lam, W = np.linalg.eigh(X.T @ (Ks @ X))
-        if abs(lam[0] - last) <= rtol * abs(lam[0]) + 1e-2 * np.finfo(float).eps * mu / \
-                NEAR_NULL_SHIFT:
-            break
-        last = lam[0]
-    return lam, X @ W
-
-
-def _free_motion(Ks, dofs, k=6, near=None):
-    """Describe the null space of a singular, diagonally scaled stiffness.
-
-    Block inverse iteration on ``Ks + 1e-8 I`` finds the near-null vectors;
-    the message names their number, dominant components and the node that
-    moves most.
-    """
-    lam, V = _near_null(Ks, k) if near is None else near
-    zero = lam < 10 * MECHANISM_RELATIVE * _norm(Ks)
-    null = V[:, zero] if np.any(zero) else V[:, :1]
+def _free_motion(V, dofs, d):
+    """Describe strain-free motions ``V`` (nq, k) of the reduced DOFs: their
+    number, dominant components (shares of the motion in the diagonally
+    scaled coordinates ``sqrt(d) V``) and the node that moves most."""
+    null, _r = np.linalg.qr(V * np.sqrt(d)[:, None])   # an orthonormal basis
+    moves = (null**2).sum(axis=1)                        # independent of the basis
     comp = np.asarray(dofs) % 6
-    share = np.bincount(comp, weights=(null**2).sum(axis=1), minlength=6)
+    share = np.bincount(comp, weights=moves, minlength=6)
     share /= share.sum()
     main = [COMPONENTS[c] for c in np.argsort(share)[::-1] if share[c] > 0.05]
-    node = int(dofs[int(np.argmax(np.abs(null[:, 0])))]) // 6
+    node = int(dofs[int(np.argmax(moves))]) // 6
     what = ("it is free to move" if null.shape[1] == 1 else
             f"it has {null.shape[1]} independent free motions,")
     return f"{what} in {', '.join(main)} (largest at node {node})"

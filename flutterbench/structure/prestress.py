@@ -269,13 +269,13 @@ def zero_displacement_state(structure: Structure, groups, control, *,
 def _zero_displacement_state(structure, groups, control, g, stressed_groups, tension_groups):
     base = _unstressed(structure)
     K_full, M_full = assemble_full(base, "lumped")
-    T, _ = constraint_transform(base)
+    T, indep = constraint_transform(base)
     Kr = (T.T @ K_full @ T).tocsr()
     # drop independent DOFs without stiffness (e.g. rotations of truss-only nodes)
     keep = np.asarray(abs(Kr).sum(axis=1)).ravel() > 0
     T = T[:, keep].tocsr()
     Kr = (T.T @ K_full @ T).tocsc()
-    check_mechanism(Kr, base, T)
+    check_mechanism(Kr, base, indep[keep], T=T)
 
     F = np.zeros(base.n_dofs)
     iz = np.arange(2, base.n_dofs, 6)

@@ -1,0 +1,155 @@
+"""Kinematic (strain-free) motions of a structure: the mechanism check's test.
+
+A structure is a mechanism when it can move without straining any element.
+That is a property of its kinematics, not of its stiffness values, and it is
+decided here on the *deformation operator* ``B`` (element deformations from
+nodal displacements, dimensionless rows: strains and relative rotations),
+whose null space is the null space of the stiffness ``K = B^T D B`` for
+elements of positive stiffness.  Working on ``B`` rather than on ``K`` is
+what makes the test independent of the mesh fineness: the smallest singular
+value of ``B`` of a sound beam falls like ``(h/L)^2`` (the lowest eigenvalue
+of ``K`` like ``(h/L)^4``, which is below double-precision round-off from
+about 5000 elements on, so that no test on ``K`` alone, eigenvalue or pivot,
+can tell a fine sound mesh from a mechanism), while a mechanism's is at
+round-off.  Stiffness values only decide which rows exist (a beam with
+``GJ = 0`` has no torsion row, a truss without tension no transverse rows),
+so the test is also independent of units and of the stiffness scale.
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .elements import local_axes
+from .model import Beam, Structure, Truss
+
+#: smallest singular value of the column-normalised deformation operator
+#: below which the structure is a mechanism.  Measured (see
+#: ``tests/test_known_defects.py``): mechanisms of 20 to 12 000 beam elements
+#: give 1e-16 to 1e-13; sound decks of 12 000 and 24 000 elements 6e-9 and
+#: 1.5e-9 (it falls like (h/L)^2, so that it reaches this threshold only
+#: beyond 10^6 elements in a span).
+MECHANISM_SINGULAR_VALUE = 1e-11
+
+
+def deformation_operator(structure: Structure) -> sp.csr_matrix:
+    """Element deformations from the model's displacements, shape (m, 6 n).
+
+    Rows (dimensionless; each vanishes exactly for a rigid motion of its
+    element): per beam, the axial strain ``e_x . (u_j - u_i) / L`` (if EA >
+    0), the relative twist ``e_x . (t_j - t_i)`` (GJ > 0) and, per bending
+    plane with positive EI, the relative rotation and the chord rotation
+    relative to the mean end rotation; per truss, the axial strain (EA > 0)
+    and, in tension (geometric stiffness), the two transverse chord
+    rotations; per spring, each component of positive stiffness
+    (translations divided by the median element length).
+    """
+    X = np.asarray(structure.nodes, float)
+    rows, cols, vals = [], [], []
+    count = 0
+    lengths = []
+
+    def add(coeffs):
+        # coeffs: list of (dof, value) for one row
+        nonlocal count
+        for dof, v in coeffs:
+            rows.append(count); cols.append(dof); vals.append(v)
+        count += 1
+
+    def rel(i, j, vec, scale, base):
+        """(vec . (x_j - x_i)) * scale on components base..base+2."""
+        return [(6 * j + base + a, vec[a] * scale) for a in range(3)] + \
+               [(6 * i + base + a, -vec[a] * scale) for a in range(3)]
+
+    def mean(i, j, vec, scale, base):
+        return [(6 * j + base + a, vec[a] * scale / 2) for a in range(3)] + \
+               [(6 * i + base + a, vec[a] * scale / 2) for a in range(3)]
+
+    for e in structure.elements:
+        if isinstance(e, Beam):
+            R, L = local_axes(X[e.i], X[e.j], e.orientation)
+            ex, ey, ez = R
+            s = e.section
+            lengths.append(L)
+            if s.EA > 0:
+                add(rel(e.i, e.j, ex, 1 / L, 0))
+            if s.GJ > 0:
+                add(rel(e.i, e.j, ex, 1.0, 3))
+            if s.EI_y > 0:          # x'-z' plane: uz', ry'
+                add(rel(e.i, e.j, ey, 1.0, 3))
+                add(rel(e.i, e.j, ez, 1 / L, 0) + mean(e.i, e.j, ey, 1.0, 3))
+            if s.EI_z > 0:          # x'-y' plane: uy', rz'
+                add(rel(e.i, e.j, ez, 1.0, 3))
+                add(rel(e.i, e.j, ey, 1 / L, 0) + mean(e.i, e.j, -ez, 1.0, 3))
+        elif isinstance(e, Truss):
+            d = X[e.j] - X[e.i]
+            L = float(np.linalg.norm(d))
+            ex = d / L
+            lengths.append(L)
+            if e.EA > 0:
+                add(rel(e.i, e.j, ex, 1 / L, 0))
+            if e.tension > 0:
+                # two unit vectors normal to the truss
+                a = np.eye(3)[int(np.argmin(np.abs(ex)))]
+                p1 = np.cross(ex, a); p1 /= np.linalg.norm(p1)
+                p2 = np.cross(ex, p1)
+                add(rel(e.i, e.j, p1, 1 / L, 0))
+                add(rel(e.i, e.j, p2, 1 / L, 0))
+    ell = float(np.median(lengths)) if lengths else 1.0
+    for sp_ in structure.springs:
+        for c, k in enumerate(np.asarray(sp_.stiffness, float)):
+            if k > 0:
+                add([(6 * sp_.node + c, 1 / ell if c < 3 else 1.0)])
+    return sp.coo_matrix((vals, (rows, cols)), shape=(count, structure.n_dofs)).tocsr()
+
+
+def strain_free_motions(Bq, k: int = 6, max_iter: int = 40, rtol: float = 1e-2):
+    """Smallest singular values and right singular vectors of a deformation
+    operator on the independent DOFs.
+
+    Parameters
+    ----------
+    Bq : sparse matrix, shape (m, nq)
+        :func:`deformation_operator` times the constraint map ``T``.
+    k : int
+        Number of singular triplets.
+
+    Returns
+    -------
+    sigma : ndarray, shape (k,)
+        Smallest singular values of ``Bq`` with its columns normalised to unit
+        length (dimensionless, ascending).
+    V : ndarray, shape (nq, k)
+        The corresponding motions of the independent DOFs (unit columns in the
+        normalised coordinates, divided back to the DOFs' own).
+
+    Block inverse iteration on ``Bs^T Bs`` (``Bs`` the column-normalised
+    operator), each step one solve with the augmented matrix
+    ``[[I, Bs], [Bs^T, -mu I]]``, whose condition is that of ``Bs`` (not its
+    square, as ``K``'s would be); the singular values are read from the SVD of
+    ``Bs V`` (accurate to round-off, not to its square root).  A column without
+    any deformation row is a free DOF (singular value 0).
+    """
+    m, n = Bq.shape
+    k = min(k, n)
+    c = np.sqrt(np.asarray(Bq.multiply(Bq).sum(axis=0)).ravel())
+    free = c == 0
+    c[free] = 1.0
+    Bs = (Bq @ sp.diags(1 / c)).tocsr()
+    mu = (0.1 * MECHANISM_SINGULAR_VALUE) ** 2
+    A = sp.bmat([[sp.identity(m), Bs], [Bs.T, -mu * sp.identity(n)]], format="csc")
+    lu = spla.splu(A)
+    X = np.random.default_rng(0).standard_normal((n, k))
+    last = None
+    for _ in range(max_iter):
+        Y = lu.solve(np.vstack([np.zeros((m, k)), X]))[m:]
+        X, _r = np.linalg.qr(Y)
+        _u, sigma, Wt = np.linalg.svd(Bs @ X, full_matrices=False)
+        sigma, W = sigma[::-1], Wt[::-1].T
+        if last is not None and np.all(np.abs(sigma - last) <=
+                                       rtol * last + 0.1 * MECHANISM_SINGULAR_VALUE):
+            break
+        last = sigma
+    V = (X @ W) / c[:, None]
+    return sigma, V
