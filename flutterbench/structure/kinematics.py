@@ -21,7 +21,6 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .elements import local_axes
 from .model import Beam, Structure, Truss
 
 #: smallest singular value of the column-normalised deformation operator
@@ -46,62 +45,72 @@ def deformation_operator(structure: Structure) -> sp.csr_matrix:
     (translations divided by the median element length).
     """
     X = np.asarray(structure.nodes, float)
+    blocks = []                      # (row count, i, j, translation coefficients
+    lengths = []                     # on u_j - u_i, rotation coefficients on t_j - t_i
+    #                                  and on (t_i + t_j) / 2), one row per entry
+    beams = [e for e in structure.elements if isinstance(e, Beam)]
+    if beams:
+        i = np.array([e.i for e in beams]); j = np.array([e.j for e in beams])
+        d = X[j] - X[i]
+        L = np.linalg.norm(d, axis=1)
+        ex = d / L[:, None]
+        ey = np.cross(np.array([e.orientation for e in beams], float), ex)
+        ey /= np.linalg.norm(ey, axis=1)[:, None]
+        ez = np.cross(ex, ey)
+        sec = np.array([(e.section.EA, e.section.GJ, e.section.EI_y, e.section.EI_z)
+                        for e in beams], float) > 0
+        z = np.zeros_like(ex)
+        inv = (1 / L)[:, None]
+        # per row: (which beams, translation, relative rotation, mean rotation)
+        for has, tr, rr, mr in ((sec[:, 0], ex * inv, z, z),            # axial strain
+                                (sec[:, 1], z, ex, z),                  # twist
+                                (sec[:, 2], z, ey, z),                  # x'-z' bending
+                                (sec[:, 2], ez * inv, z, ey),           # chord vs mean
+                                (sec[:, 3], z, ez, z),                  # x'-y' bending
+                                (sec[:, 3], ey * inv, z, -ez)):
+            blocks.append((i[has], j[has], tr[has], rr[has], mr[has]))
+        lengths.append(L)
+    trusses = [e for e in structure.elements if isinstance(e, Truss)]
+    if trusses:
+        i = np.array([e.i for e in trusses]); j = np.array([e.j for e in trusses])
+        d = X[j] - X[i]
+        L = np.linalg.norm(d, axis=1)
+        ex = d / L[:, None]
+        inv = (1 / L)[:, None]
+        # two unit vectors normal to each truss (transverse chord rotations,
+        # resisted by the geometric stiffness of a truss in tension)
+        a = np.eye(3)[np.argmin(np.abs(ex), axis=1)]
+        p1 = np.cross(ex, a)
+        p1 /= np.linalg.norm(p1, axis=1)[:, None]
+        p2 = np.cross(ex, p1)
+        z = np.zeros_like(ex)
+        axial = np.array([e.EA > 0 for e in trusses], bool)
+        taut = np.array([e.tension > 0 for e in trusses], bool)
+        for has, tr in ((axial, ex * inv), (taut, p1 * inv), (taut, p2 * inv)):
+            blocks.append((i[has], j[has], tr[has], z[has], z[has]))
+        lengths.append(L)
     rows, cols, vals = [], [], []
     count = 0
-    lengths = []
-
-    def add(coeffs):
-        # coeffs: list of (dof, value) for one row
-        nonlocal count
-        for dof, v in coeffs:
-            rows.append(count); cols.append(dof); vals.append(v)
-        count += 1
-
-    def rel(i, j, vec, scale, base):
-        """(vec . (x_j - x_i)) * scale on components base..base+2."""
-        return [(6 * j + base + a, vec[a] * scale) for a in range(3)] + \
-               [(6 * i + base + a, -vec[a] * scale) for a in range(3)]
-
-    def mean(i, j, vec, scale, base):
-        return [(6 * j + base + a, vec[a] * scale / 2) for a in range(3)] + \
-               [(6 * i + base + a, vec[a] * scale / 2) for a in range(3)]
-
-    for e in structure.elements:
-        if isinstance(e, Beam):
-            R, L = local_axes(X[e.i], X[e.j], e.orientation)
-            ex, ey, ez = R
-            s = e.section
-            lengths.append(L)
-            if s.EA > 0:
-                add(rel(e.i, e.j, ex, 1 / L, 0))
-            if s.GJ > 0:
-                add(rel(e.i, e.j, ex, 1.0, 3))
-            if s.EI_y > 0:          # x'-z' plane: uz', ry'
-                add(rel(e.i, e.j, ey, 1.0, 3))
-                add(rel(e.i, e.j, ez, 1 / L, 0) + mean(e.i, e.j, ey, 1.0, 3))
-            if s.EI_z > 0:          # x'-y' plane: uy', rz'
-                add(rel(e.i, e.j, ez, 1.0, 3))
-                add(rel(e.i, e.j, ey, 1 / L, 0) + mean(e.i, e.j, -ez, 1.0, 3))
-        elif isinstance(e, Truss):
-            d = X[e.j] - X[e.i]
-            L = float(np.linalg.norm(d))
-            ex = d / L
-            lengths.append(L)
-            if e.EA > 0:
-                add(rel(e.i, e.j, ex, 1 / L, 0))
-            if e.tension > 0:
-                # two unit vectors normal to the truss
-                a = np.eye(3)[int(np.argmin(np.abs(ex)))]
-                p1 = np.cross(ex, a); p1 /= np.linalg.norm(p1)
-                p2 = np.cross(ex, p1)
-                add(rel(e.i, e.j, p1, 1 / L, 0))
-                add(rel(e.i, e.j, p2, 1 / L, 0))
-    ell = float(np.median(lengths)) if lengths else 1.0
-    for sp_ in structure.springs:
-        for c, k in enumerate(np.asarray(sp_.stiffness, float)):
+    for i, j, tr, rr, mr in blocks:
+        r = count + np.arange(len(i))
+        count += len(i)
+        for a in range(3):
+            for node, c, v in ((j, a, tr[:, a]), (i, a, -tr[:, a]),
+                               (j, 3 + a, rr[:, a] + mr[:, a] / 2),
+                               (i, 3 + a, -rr[:, a] + mr[:, a] / 2)):
+                rows.append(r); cols.append(6 * node + c); vals.append(v)
+    ell = float(np.median(np.concatenate(lengths))) if lengths else 1.0
+    for spring in structure.springs:
+        for c, k in enumerate(np.asarray(spring.stiffness, float)):
             if k > 0:
-                add([(6 * sp_.node + c, 1 / ell if c < 3 else 1.0)])
-    return sp.coo_matrix((vals, (rows, cols)), shape=(count, structure.n_dofs)).tocsr()
+                rows.append([count]); cols.append([6 * spring.node + c])
+                vals.append([1 / ell if c < 3 else 1.0])
+                count += 1
+    if rows:
+        rows, cols, vals = np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
+    B = sp.coo_matrix((vals, (rows, cols)), shape=(count, structure.n_dofs)).tocsr()
+    B.eliminate_zeros()
+    return B
 
 
 def strain_free_motions(Bq, k: int = 6, max_iter: int = 40, rtol: float = 1e-2):
