@@ -151,9 +151,12 @@ def strain_free_motions(Bq, k: int = 6, max_iter: int = 40, rtol: float = 1e-2):
     lu = spla.splu(A)
     X = np.random.default_rng(0).standard_normal((n, k))
     last = None
-    for _ in range(max_iter):
-        Y = lu.solve(np.vstack([np.zeros((m, k)), X]))[m:]
-        X, _r = np.linalg.qr(Y)
+    rhs = np.zeros((m + n, k))
+    for it in range(max_iter):
+        rhs[m:] = X
+        X, _r = np.linalg.qr(lu.solve(rhs)[m:])
+        if it == 0:
+            continue          # the first step only filters the random start
         _u, sigma, Wt = np.linalg.svd(Bs @ X, full_matrices=False)
         sigma, W = sigma[::-1], Wt[::-1].T
         if last is not None and np.all(np.abs(sigma - last) <=
