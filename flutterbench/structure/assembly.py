@@ -371,10 +371,14 @@ def check_mechanism(K, structure: Structure, dofs, tol=1e-10, T=None):
     if T is None:
         T = sp.csr_matrix((np.ones(len(dofs)), (np.asarray(dofs), np.arange(len(dofs)))),
                           shape=(structure.n_dofs, len(dofs)))
-    sigma, V = strain_free_motions(deformation_operator(structure) @ T)
-    null = sigma < MECHANISM_SINGULAR_VALUE
-    if not np.any(null):
+    B = deformation_operator(structure) @ T
+    # two vectors decide (a null vector dominates after one step of the
+    # inverse iteration); six, for the message, only for a mechanism
+    if strain_free_motions(B, k=2)[0][0] >= MECHANISM_SINGULAR_VALUE:
         return
+    sigma, V = strain_free_motions(B)
+    null = sigma < MECHANISM_SINGULAR_VALUE
+    null[0] = True            # the two-vector run found a strain-free motion
     raise MechanismError(
         f"the structure {structure.name!r} is a mechanism after supports are applied: "
         f"{_free_motion(V[:, null], dofs, d)}; add supports or stiffness")
