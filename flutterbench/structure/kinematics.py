@@ -24,11 +24,12 @@ import scipy.sparse.linalg as spla
 from .model import Beam, Structure, Truss
 
 #: smallest singular value of the column-normalised deformation operator
-#: below which the structure is a mechanism.  Measured (see
-#: ``tests/test_known_defects.py``): mechanisms of 20 to 12 000 beam elements
-#: give 1e-16 to 1e-13; sound decks of 12 000 and 24 000 elements 6e-9 and
-#: 1.5e-9 (it falls like (h/L)^2, so that it reaches this threshold only
-#: beyond 10^6 elements in a span).
+#: below which the structure is a mechanism.  Measured: mechanisms of 20 to
+#: 12 000 beam elements (free twist, free swing, free lateral motion, no
+#: supports) give 5e-17 to 1.7e-16; sound simply supported decks of 12 000 and
+#: 24 000 elements 4.9e-8 and 1.2e-8, a cantilever of 6000 elements 6.9e-8 (it
+#: falls like (h/L)^2, so that a sound span reaches this threshold only at
+#: about 800 000 elements).
 MECHANISM_SINGULAR_VALUE = 1e-11
 
 
