@@ -89,6 +89,11 @@ def test_fine_sound_meshes_accepted():
     assemble(_deck(6000, supports=CANTILEVER))
 
 
+def test_finer_sound_mesh_accepted():
+    """24 000 elements (0.125 m): about 4 s to assemble, 1 s of it the check."""
+    assemble(_fine_deck(24000))
+
+
 def test_fine_sound_singular_values_fall_like_h_squared():
     """The criterion's margin: a sound deck's smallest singular value of the
     deformation operator is ~(h/L)^2 (1000 times the threshold at 12 000
