@@ -13,6 +13,7 @@ from flutterbench.cli import main
 from flutterbench.studies import parse_study
 from flutterbench.studies.checkpoint import Checkpoint
 from flutterbench.studies.points import tasks
+from helpers.casefiles import FRAME
 
 ROOT_CASE = (Path(__file__).resolve().parents[1] / "examples" / "case1.toml").read_text()
 
@@ -224,20 +225,9 @@ def test_concurrent_solves_record_their_own_warnings(tmp_path):
 
 # ----------------------------------------------------------------- a model without mass
 
-NO_MASS = """
-[frame]
-nodes = [[0.0, 0.0, 0.0], [10.0, 0.0, 0.0], [20.0, 0.0, 0.0]]
-[frame.sections.s]
-EA = 1e10
-EI_y = 1e9
-EI_z = 1e9
-GJ = 1e9
-[[frame.beams]]
-nodes = [0, 1, 2]
-section = "s"
-[frame.supports]
-0 = "all"
-"""
+#: the shared three-node frame without its section masses
+NO_MASS = FRAME.replace("mass = 100.0\nmass_moment = 10.0\n", "")
+assert "mass" not in NO_MASS
 
 
 def test_a_model_without_mass_says_so(tmp_path, capsys):

@@ -18,6 +18,7 @@ from flutterbench.aero import (MergedDerivatives, ScaledDerivatives, TabulatedDe
                                load_derivative_table, write_derivative_table)
 from flutterbench.cli import main
 from flutterbench.solvers import get_solver
+from helpers.casefiles import FRAME
 
 UR = np.linspace(0.5, 40.0, 80)
 SPEEDS = np.arange(0.0, 241.0, 20.0)
@@ -177,22 +178,6 @@ def test_redirected_solve_log_has_no_progress_frames(capsys):
 
 # ----------------------------------------------------------------- flutterbench modes
 
-FRAME = """
-[frame]
-nodes = [[0.0, 0.0, 0.0], [10.0, 0.0, 0.0], [20.0, 0.0, 0.0]]
-[frame.sections.s]
-EA = 1e10
-EI_y = 1e9
-EI_z = 1e9
-GJ = 1e9
-mass = 100.0
-mass_moment = 10.0
-[[frame.beams]]
-nodes = [0, 1, 2]
-section = "s"
-[frame.supports]
-0 = "all"
-"""
 
 
 def _headings_have_content(text):
