@@ -84,7 +84,12 @@ def test_saved_results_are_the_ones_the_tables_report(run):
         else:
             n = ds.sizes["mode"]
             assert n >= 10 and list(ds.mode.values) == list(range(1, n + 1)), name
-            assert np.isfinite(ds.eigenvalue.values).all(), name
+            # the per-speed table is the p-k one: finite wherever a point converged,
+            # NaN with its reason elsewhere (a quick run's coarse grid leaves a few)
+            ok = ds.point_status.values == "ok"
+            assert ok.mean() > 0.9, (name, ok.mean())
+            assert np.isfinite(ds.eigenvalue.values[ok]).all(), name
+            assert np.isnan(ds.frequency.values[~ok]).all(), name
 
 
 @pytest.mark.slow

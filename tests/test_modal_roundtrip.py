@@ -37,7 +37,9 @@ def _same_modes(a, b):
     """Labels, energy shares, deck fractions and symmetry of two mode sets, mode by mode
     (an imported model has no element groups: 'cable', 'tower' read 'other')."""
     assert b.n_modes == a.n_modes
-    np.testing.assert_allclose(b.frequencies, a.frequencies, rtol=1e-12)
+    # the higher modes come from another eigen-solve than the band's (export and
+    # certificate both): equal to the eigen-solver's accuracy, not to round-off
+    np.testing.assert_allclose(b.frequencies, a.frequencies, rtol=1e-10)
     for k, (x, y) in enumerate(zip(a.labels, b.labels)):
         assert y == (x if x.split("-")[-1] in DECK else "other"), (k + 1, x, y)
     np.testing.assert_allclose(b.energy_share, a.energy_share, rtol=0, atol=1e-9)

@@ -168,8 +168,10 @@ def test_k_method_damping_dashed_and_named_for_what_it_is(results):
 
 
 def test_k_method_without_the_variable_is_an_error(results):
+    # full-order has no K-method search function (two-mode and multimode do)
+    assert "k_method_damping" not in results["full-order"]
     with pytest.raises(ValueError, match="k_method.*no k_method_damping"):
-        fb.plot(results["two-mode"], k_method=True)
+        fb.plot(results["full-order"], k_method=True)
 
 
 def test_saved_result_plots_the_same(results, tmp_path):
@@ -200,7 +202,8 @@ def test_bad_python_input(results):
 
 @pytest.fixture(scope="module")
 def saved(results, tmp_path_factory):
-    return fb.save_result(results["two-mode"], tmp_path_factory.mktemp("plot") / "r.nc")
+    # full-order: a result without k_method_damping (for the --k-method error)
+    return fb.save_result(results["full-order"], tmp_path_factory.mktemp("plot") / "r.nc")
 
 
 def test_cli_writes_png_beside_the_input(saved, capsys):

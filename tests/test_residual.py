@@ -70,11 +70,13 @@ def test_humen_result_keeps_natural_modes_labels_and_speeds(humen):
     assert "residual_vectors" not in a.attrs and b.attrs["residual_vectors"] > 0
 
 
-def test_humen_table_nearer_many_more_natural_modes():
-    """The per-speed table of the 31-mode band with the correction is nearer
-    that of 100 natural modes than the band alone (measured at 140 m/s for
-    the second A-V mode: 0.26441 Hz alone, 0.25722 corrected, 0.25728 with
-    150 modes)."""
+def test_humen_table_nearer_full_order_than_many_more_natural_modes():
+    """The per-speed (p-k) table of the 31-mode band with the correction is
+    nearer the full-order table (every DOF, the same tracked modes) than the
+    band alone, by more than 4x, and nearer than 100 natural modes (measured
+    at 0, 70, 100, 120 m/s, summed absolute frequency errors: band 6.4e-3 Hz,
+    corrected 1.5e-4 Hz, 100 natural modes 2.0e-3 Hz: natural modes converge
+    slowly)."""
     U = np.array([0.0, 70.0, 100.0, 120.0])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
@@ -84,12 +86,14 @@ def test_humen_table_nearer_many_more_natural_modes():
         a = get_solver("multimode").run(p, modes=n, **opts)
         b = get_solver("multimode").run(p, modes=n, residual="static", **opts)
         c = get_solver("multimode").run(p, modes=100, **opts)
-    fa, fb = a.frequency.values, b.frequency.values
+        d = get_solver("full-order").run(p, modes=n, **opts)
+    fa, fb, fd = a.frequency.values, b.frequency.values, d.frequency.values
     fc = c.frequency.values[:, :n]
-    ok = np.isfinite(fa) & np.isfinite(fb) & np.isfinite(fc)
+    ok = np.isfinite(fa) & np.isfinite(fb) & np.isfinite(fc) & np.isfinite(fd)
     assert ok.mean() > 0.9
-    ea, eb = np.abs(fa - fc)[ok], np.abs(fb - fc)[ok]
-    assert eb.sum() < ea.sum() / 4, (ea.sum(), eb.sum())
+    ea, eb, ec = (np.abs(f - fd)[ok].sum() for f in (fa, fb, fc))
+    assert eb < ea / 4, (ea, eb)
+    assert eb < ec, (eb, ec)
 
 
 def test_study_residual_dimension(tmp_path):
