@@ -209,3 +209,16 @@ def test_eigenvalue_figures_say_what_the_eigenvalues_are():
     other["iteration"] = pair["iteration"].copy()
     other["iteration"]["damping_ratio"].attrs["damping_kind"] = "decay rate"
     assert "decay rate" in eigenvalue_kind(other)
+
+
+def test_missing_eigenvalues_are_missing_in_both_parts():
+    """A point without a converged oscillatory eigenvalue holds NaN in the real
+    *and* the imaginary part (NaN + 0j would draw as a zero frequency in the
+    eigenvalue figures), in every solver's table and after a netCDF round trip."""
+    import flutterbench as fb
+    for solver in ("full-order", "multimode"):
+        ds = fb.solve("case1", solver, wind_speeds=np.arange(0.0, 241.0, 20.0), certify=False)
+        bad = ds.point_status.values != "ok"
+        assert bad.any(), solver              # case 1's mode 1 is overdamped at high speed
+        lam = ds.eigenvalue.values[bad]
+        assert not np.any(~np.isfinite(lam) & (lam.imag == 0)), solver

@@ -58,7 +58,7 @@ def fig_eigenvalues(results: dict, title, modes=None):
             lam = sel.eigenvalue.sel(mode=mode).values.copy()
             ok = (sel.point_status.sel(mode=mode).values == "ok" if "point_status" in sel
                   else sel.converged.sel(mode=mode).values)
-            lam[~ok] = np.nan  # unconverged / overdamped
+            lam[~ok] = complex(np.nan, np.nan)  # unconverged / overdamped: a gap in both parts
             lab = f"{mode} {sel.mode_label.sel(mode=mode).item()}" if ls == "-" else None
             c = f"C{k % 10}"
             ax_re.plot(sel.wind_speed, lam.real, ls, color=c, lw=1.2, label=lab)

@@ -108,7 +108,10 @@ def make_result(*, solver, wind_speed, modes, labels, natural_frequency, eigenva
         What ``damping_ratio`` is (its ``damping_kind`` attribute).
     """
     U = np.asarray(wind_speed, float)
-    lam = np.asarray(eigenvalue, complex)
+    lam = np.array(eigenvalue, complex)
+    # a missing eigenvalue is missing in both parts (NaN + 0j would plot as a
+    # zero imaginary part, i.e. as a zero frequency)
+    lam[~np.isfinite(lam)] = complex(np.nan, np.nan)
     n, m = len(U), len(modes)
     if lam.shape != (n, m):
         raise ValueError(f"eigenvalue must have shape {(n, m)}, got {lam.shape}")

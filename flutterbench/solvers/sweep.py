@@ -366,7 +366,7 @@ class _Table:
         self.over = self.over[:n]
 
     def field(self, name, dtype):
-        fill = {complex: np.nan + 0j, float: np.nan, int: 0, bool: False}[dtype]
+        fill = {complex: complex(np.nan, np.nan), float: np.nan, int: 0, bool: False}[dtype]
         out = np.full((len(self.U), len(self.columns)), fill, dtype=dtype)
         for i, row in enumerate(self.states):
             for c, s in enumerate(row):

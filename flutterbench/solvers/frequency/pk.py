@@ -256,7 +256,7 @@ def pk_table(model, still, wind_speeds, search_lam, search_Q, *, continuation=Tr
     lam_s0, Q_s0 = still
     n, b = len(U), len(lam_s0)
     m = model.Mg.shape[0]
-    lam = np.full((n, b), np.nan + 0j)
+    lam = np.full((n, b), complex(np.nan, np.nan))
     Q = np.full((n, b, m), np.nan + 0j)
     status = np.full((n, b), "not reached", dtype=object)
     n_iter = np.zeros((n, b), int)
