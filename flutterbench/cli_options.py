@@ -115,26 +115,35 @@ def derivative_options(args, case):
 def check_output(path) -> Path:
     """Check ``-o PATH`` before computing: a netCDF suffix, an existing and
     writable folder, not a folder itself.  Errors name the user's path."""
+    return check_writable_file(path, suffixes=NETCDF_SUFFIXES, example="result.nc",
+                               suffix_error=lambda p: "the result is a netCDF file")
+
+
+def check_writable_file(path, *, suffixes, example, suffix_error, opt="-o") -> Path:
+    """Check an output file before computing: one of ``suffixes``, an
+    existing and writable folder, not a folder itself, not a special file.
+    Errors start with ``opt`` and the user's path; ``suffix_error(Path)``
+    says what is wrong with a suffix not in ``suffixes``."""
     p = Path(path)
     if p.is_dir():
-        raise UsageError(f"-o {path}: is a directory; give a file name such as "
-                         f"{p / 'result.nc'}")
-    if p.suffix.lower() not in NETCDF_SUFFIXES:
-        raise UsageError(f"-o {path}: the result is a netCDF file; give a name ending in "
-                         f"{', '.join(NETCDF_SUFFIXES)}")
+        raise UsageError(f"{opt} {path}: is a directory; give a file name such as "
+                         f"{p / example}")
+    if p.suffix.lower() not in suffixes:
+        raise UsageError(f"{opt} {path}: {suffix_error(p)}; give a name ending in "
+                         f"{', '.join(suffixes)}")
     folder = p.parent if str(p.parent) else Path(".")
     if not folder.is_dir():
         what = "is not a directory" if folder.exists() else "does not exist"
-        raise UsageError(f"-o {path}: the folder {folder} {what}")
+        raise UsageError(f"{opt} {path}: the folder {folder} {what}")
     try:  # the one reliable test of writability (also for root and network drives)
         fd, probe = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".check", dir=folder)
         os.close(fd)
         os.unlink(probe)
     except OSError as exc:
-        raise UsageError(f"-o {path}: cannot write in the folder {folder} "
+        raise UsageError(f"{opt} {path}: cannot write in the folder {folder} "
                          f"({exc.strerror or exc})") from None
     if p.exists() and not p.is_file():
-        raise UsageError(f"-o {path}: exists and is not a regular file")
+        raise UsageError(f"{opt} {path}: exists and is not a regular file")
     return p
 
 

@@ -10,11 +10,10 @@ read, before anything is drawn.
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from pathlib import Path
 
 from .cli import UsageError, _positive_int, command
+from .cli_options import check_writable_file
 
 #: figure formats ``-o`` accepts
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
@@ -22,26 +21,10 @@ FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
 
 def check_figure_output(path, default=False) -> Path:
     """Check ``-o FILE`` (a figure suffix, an existing, writable folder)."""
-    p = Path(path)
-    opt = "the default output" if default else "-o"
-    if p.is_dir():
-        raise UsageError(f"{opt} {path}: is a directory; give a file name such as "
-                         f"{p / 'result.png'}")
-    if p.suffix.lower() not in FIGURE_SUFFIXES:
-        raise UsageError(f"{opt} {path}: unknown figure format {p.suffix or '(no suffix)'!r}; "
-                         f"give a name ending in {', '.join(FIGURE_SUFFIXES)}")
-    folder = p.parent if str(p.parent) else Path(".")
-    if not folder.is_dir():
-        what = "is not a directory" if folder.exists() else "does not exist"
-        raise UsageError(f"{opt} {path}: the folder {folder} {what}")
-    try:
-        fd, probe = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".check", dir=folder)
-        os.close(fd)
-        os.unlink(probe)
-    except OSError as exc:
-        raise UsageError(f"{opt} {path}: cannot write in the folder {folder} "
-                         f"({exc.strerror or exc})") from None
-    return p
+    return check_writable_file(
+        path, suffixes=FIGURE_SUFFIXES, example="result.png",
+        opt="the default output" if default else "-o",
+        suffix_error=lambda p: f"unknown figure format {p.suffix or '(no suffix)'!r}")
 
 
 def parse_stations(text):
