@@ -75,3 +75,15 @@ def format_ranges(numbers) -> str:
         out.append(str(nums[i]) if i == j else f"{nums[i]}-{nums[j]}")
         i = j + 1
     return ", ".join(out)
+
+
+def add_footnote(fig, note, line_height):
+    """Write ``note`` (lines) at the figure's bottom left, shrinking the
+    constrained layout by ``line_height`` (figure fraction) per line at the
+    bottom and the top; nothing for an empty note."""
+    if not note:
+        return
+    n_lines = note.count("\n") + 1
+    fig.get_layout_engine().set(rect=(0, 0.02 + line_height * n_lines, 1,
+                                      0.98 - line_height * n_lines))
+    fig.text(0.01, 0.01, note, fontsize=7, va="bottom", ha="left", gid="footnote")

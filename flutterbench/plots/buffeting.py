@@ -30,7 +30,7 @@ from numbers import Integral, Real
 import numpy as np
 
 from ..errors import InputTypeError
-from ._common import format_ranges, format_values, pyplot, wrap
+from ._common import add_footnote, format_ranges, format_values, pyplot, wrap
 
 #: component -> unit of the displacement (the PSD is in unit^2/Hz)
 COMPONENT_UNITS = {"lateral": "m", "vertical": "m", "torsional": "rad"}
@@ -242,12 +242,7 @@ def plot_buffeting(ds, *, stations=None, speed=None, title=None):
             ax.grid(alpha=0.3, which="both" if ax is ax_p else "major")
     axes[0, 0].legend(fontsize=8)
     fig.suptitle(title if title is not None else _title(ds, U, i_speed), fontsize=11)
-    note = _footnote(ds, U, ok)
-    if note:
-        n_lines = note.count("\n") + 1
-        fig.get_layout_engine().set(rect=(0, 0.02 + 0.022 * n_lines, 1,
-                                          0.98 - 0.022 * n_lines))
-        fig.text(0.01, 0.01, note, fontsize=7, va="bottom", ha="left", gid="footnote")
+    add_footnote(fig, _footnote(ds, U, ok), line_height=0.022)
     return fig
 
 

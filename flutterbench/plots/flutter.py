@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import axis_label, pyplot, wrap
+from ._common import add_footnote, axis_label, pyplot, wrap
 
 #: the variables a flutter result must hold to be plotted
 FLUTTER_VARIABLES = ("frequency", "damping_ratio")
@@ -179,11 +179,6 @@ def plot_flutter(ds, *, k_method=False, title=None):
     fig.legend(handles=handles, loc="outside right upper", fontsize=8,
                ncol=1 + len(handles) // 24)
     ax_f.set_title(title if title is not None else wrap(_title(ds, crit, U), 80), fontsize=10)
-    note = _footnote(ds, bad)
-    if note:
-        n_lines = note.count("\n") + 1
-        fig.get_layout_engine().set(rect=(0, 0.02 + 0.025 * n_lines, 1,
-                                          0.98 - 0.025 * n_lines))
-        fig.text(0.01, 0.01, note, fontsize=7, va="bottom", ha="left", gid="footnote")
+    add_footnote(fig, _footnote(ds, bad), line_height=0.025)
     return fig
 
