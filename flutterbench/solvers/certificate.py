@@ -38,6 +38,7 @@ import numpy as np
 from ..band import CERTIFICATE_FACTOR, flutter_band
 from .certificate_basis import (SetAside, enlarged_modes, kept_violations, partition,
                                 set_aside, submodel)
+from .certificate_blocks import block_violations, coupling_blocks
 from .certificate_eigs import values_first
 from .frequency.ksearch import (Branch, branch_dip_onset, branch_onset_state, k_grid,
                                ksearch_onsets, track_branches)
@@ -91,6 +92,8 @@ class Certificate:
     #: the partition of the basis (kept, set aside; :mod:`.certificate_basis`)
     part: SetAside = None
     aside_text: str = "none"
+    #: how the kept modes were searched (:class:`Blocks`)
+    blocks: "Blocks" = None
 
     @property
     def lowest(self):
@@ -143,11 +146,12 @@ def modal_candidates(problem, wind_speeds, natural, starts=None, n_k=N_K, indice
 
 
 def _search(problem, wind_speeds, natural, starts=None, n_k=N_K, indices=None, K=None,
-            lowest=False, full=None):
+            lowest=False, full=None, cap=None):
     """:func:`modal_candidates`, the model and branches it searched, and the
     positions of the branches with an onset (``lowest``: only the lowest onset
-    is sure to be among them, :func:`_lowest_onsets`).  ``full``: the
-    reduced model of all of ``natural``, if built already."""
+    is sure to be among them, :func:`_lowest_onsets`, and none above ``cap``
+    is solved).  ``full``: the reduced model of all of ``natural``, if built
+    already."""
     U = np.asarray(wind_speeds, float)
     idx = list(range(natural.n_modes)) if indices is None else [int(i) for i in indices]
     if full is None:
@@ -161,7 +165,7 @@ def _search(problem, wind_speeds, natural, starts=None, n_k=N_K, indices=None, K
                               [pos[j] for j in starts])
     # one candidate per branch: its lowest onset (dips refined)
     onsets = ksearch_onsets(model, branches, U) if not lowest else _lowest_onsets(
-        model, branches, U)
+        model, branches, U, cap)
     out = [Candidate(float(Uc), float(wc), starts[c] + 1, natural.labels[starts[c]],
                      Phi @ q, q)
            for c, (Uc, wc, q) in onsets.items()]
@@ -169,13 +173,15 @@ def _search(problem, wind_speeds, natural, starts=None, n_k=N_K, indices=None, K
     return out, model, branches, set(onsets)
 
 
-def _lowest_onsets(model, branches, U):
+def _lowest_onsets(model, branches, U, cap=None):
     """:func:`.frequency.ksearch.ksearch_onsets` for the certificate, which
     needs the lowest onset only: the branches' crossings of the grid from
     the lowest, then the dips of the damping, each solved only where it can
-    be lower than the lowest onset so far and the top of the range (a stop
-    at the first onset below the answer)."""
+    be lower than the lowest onset so far, the top of the range and ``cap``
+    (m/s: a lower onset found elsewhere; a stop at the first onset below the
+    answer)."""
     out = {}
+    ceiling = float(U[-1]) if cap is None else min(float(U[-1]), float(cap))
 
     def keep(c, hit):
         if hit is None:
@@ -186,7 +192,7 @@ def _lowest_onsets(model, branches, U):
             out[c] = (Uc, wc.real, q)
 
     def best():
-        return min([v[0] for v in out.values()] + [U[-1]])
+        return min([v[0] for v in out.values()] + [ceiling])
 
     def first_crossing_speed(br):
         """Speed of the grid point before a branch's first crossing (inf: none)."""
@@ -252,17 +258,19 @@ def certify(problem, wind_speeds, critical, n_used) -> Certificate:
     done = [k for k in problem._cache
             if isinstance(k, tuple) and len(k) == 4 and k[:3] == key and k[3] >= top]
     if done:
-        found, part = problem._cache[min(done, key=lambda k: k[3])]
+        found, part, blocks = problem._cache[min(done, key=lambda k: k[3])]
     else:
-        found, part = problem._cache.setdefault(key + (top,), _search_basis(problem, top,
-                                                                           modes))
+        found, part, blocks = problem._cache.setdefault(key + (top,),
+                                                        _search_basis(problem, top, modes))
     hi = (1 + MARGIN) * answer if np.isfinite(answer) else top
     cands = [c for c in found if c.U <= hi]
     basis = rule
     if part.aside:
         basis += f"; {len(part.kept)} searched, {len(part.aside)} set aside"
+    if blocks.n > 1:
+        basis += f"; searched in {blocks.n} blocks that do not couple"
     cert = Certificate(basis, modes.n_modes, (0.0, hi), answer, cands, part=part,
-                       aside_text=part.describe(modes.labels))
+                       aside_text=part.describe(modes.labels), blocks=blocks)
     low = cert.lowest
     if cert.lowest_below is not None:
         cert.status = "lower flutter found"
@@ -279,7 +287,8 @@ def certify(problem, wind_speeds, critical, n_used) -> Certificate:
 
 def _search_basis(problem, top, modes):
     """Candidates of the certificate basis up to ``top`` (m/s), lowest first,
-    and the partition searched (:class:`.certificate_basis.SetAside`).
+    the partition searched (:class:`.certificate_basis.SetAside`) and the
+    blocks the kept modes were searched in (:class:`Blocks`).
 
     The modes that cannot flutter are set aside; if the kept branches show
     that some of them could move a kept branch onto the real axis
@@ -294,18 +303,70 @@ def _search_basis(problem, top, modes):
     for _ in range(ROUNDS):
         if not part.aside:
             break
-        found, model, branches, _ = _search(problem, speeds, modes, indices=part.kept, K=K,
-                                            lowest=True, full=full)
+        found, model, branches, blocks = _search_kept(problem, speeds, modes, part.kept, K,
+                                                      full, A, top)
         blame, ratio = kept_violations(full, A, K, part, model, branches, top)
         if not blame:
-            return polished(full, modes, part.kept, found), replace(part, ratio=ratio)
+            return polished(full, modes, part.kept, found), replace(part, ratio=ratio), blocks
         log.info("certificate: %d set-aside modes could move a kept branch (largest share "
                  "%.3g): searched too", len(blame), blame[0][1])
         part = partition(modes, range(modes.n_modes),
                          set(part.aside) - {j for j, _ in blame})
-    n = modes.n_modes
-    return (_search(problem, speeds, modes, K=K, lowest=True, full=full)[0],
-            SetAside(tuple(range(n)), (), 0.0, 0.0))
+    every = tuple(range(modes.n_modes))
+    found, _, _, blocks = _search_kept(problem, speeds, modes, every, K, full, A, top)
+    if blocks.n > 1:
+        found = polished(full, modes, every, found)
+    return found, SetAside(every, (), 0.0, 0.0), blocks
+
+
+@dataclass(frozen=True)
+class Blocks:
+    """How the kept modes were searched (:mod:`.certificate_blocks`)."""
+
+    n: int = 1                 # blocks searched one by one
+    coupling: float = 0.0      # largest relative coupling between two blocks
+    ratio: float = 0.0         # largest eps_X ||P_XX^-1||_F checked (below 1/2)
+    members: tuple = ()        # the blocks (0-based modes of the basis)
+
+    def describe(self) -> str:
+        if self.n < 2:
+            return "one block"
+        return (f"{self.n} blocks of {'+'.join(str(len(b)) for b in self.members)} modes that do not "
+                f"couple (relative coupling at most {self.coupling:.2g}; bound at most "
+                f"{self.ratio:.2g} of each block's smallest singular value at its branches)")
+
+
+def _search_kept(problem, speeds, modes, kept, K, full, A, top):
+    """:func:`_search` (lowest onset) of the kept modes, block by block where
+    they split into blocks that do not couple (:mod:`.certificate_blocks`),
+    else as one.  Returns the candidates (modal vectors in the coordinates
+    of ``kept``), the kept modes' model, their branches and :class:`Blocks`."""
+    kept = [int(j) for j in kept]
+    blocks, coupling = coupling_blocks(A, kept)
+    if len(blocks) > 1:
+        pos = {j: k for k, j in enumerate(kept)}
+        found, per, cap = [], [], None
+        for b in blocks:
+            f, bmodel, branches, _ = _search(problem, speeds, modes, indices=b, K=K,
+                                             lowest=True, full=full, cap=cap)
+            at = [pos[j] for j in b]
+            for c in f:
+                q = np.zeros(len(kept), complex)
+                q[at] = c.q
+                found.append(replace(c, q=q))
+            per.append((bmodel, branches))
+            if f:
+                cap = f[0].U if cap is None else min(cap, f[0].U)
+        bad, ratio = block_violations(full, A, K, blocks, per, top)
+        if not bad:
+            found.sort(key=lambda c: c.U)
+            return (found, submodel(full, kept), [br for _, brs in per for br in brs],
+                    Blocks(len(blocks), coupling, ratio, tuple(blocks)))
+        log.info("certificate: %d of %d blocks couple more than their bound allows: the "
+                 "kept modes searched as one", len(bad), len(blocks))
+    found, model, branches, _ = _search(problem, speeds, modes, indices=kept, K=K,
+                                        lowest=True, full=full)
+    return found, model, branches, Blocks()
 
 
 def polished(full, modes, kept, found):
@@ -378,10 +439,12 @@ def attributes(cert) -> dict:
             "certificate_basis": cert.basis, "certificate_method": "multimode K-search "
             "over every branch, dips of the damping refined" + (
                 "; the kept modes' onsets moved by Newton's method to the whole basis's"
-                if cert.part is not None and cert.part.aside else ""),
+                if (cert.part is not None and cert.part.aside)
+                or (cert.blocks is not None and cert.blocks.n > 1) else ""),
             "certificate_speed_range": f"{cert.speed_range[0]:g} to {cert.speed_range[1]:.6g} m/s",
             "certificate_lowest_wind_speed": low.U if low else float("nan"),
             "certificate_lowest_mode": low.mode if low else 0,
             "certificate_set_aside": cert.aside_text,
+            "certificate_blocks": cert.blocks.describe() if cert.blocks else "one block",
             "certificate_searched_modes": len(cert.part.kept) if cert.part else cert.n_modes,
             "certificate_coupling_ratio": cert.part.ratio if cert.part else 0.0}

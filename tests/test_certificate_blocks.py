@@ -1,0 +1,149 @@
+"""The certificate's kept modes searched in blocks that do not couple
+(:mod:`flutterbench.solvers.certificate_blocks`).
+
+References: the K-search over every kept mode as one block (the search the
+blocks replace); the symmetry of case 1's uniform simply supported deck,
+whose modes of different half-wave numbers do no work on each other (the
+blocks must be its pairs of vertical and torsional modes of one shape); the
+closed-form onset of a planted galloping weak mode
+(``tests/test_certificate_fast.py``)."""
+import types
+
+import numpy as np
+import pytest
+
+from flutterbench.cases import build_problem
+from flutterbench.solvers import certificate as C
+from flutterbench.solvers import certificate_blocks as cbk
+from flutterbench.solvers.frequency.ksearch import k_grid
+from flutterbench.solvers.frequency.modal import ModalBasis
+
+from test_certificate_fast import TOP, lowest, with_weak_mode
+
+
+@pytest.fixture(scope="module")
+def case1():
+    p = build_problem("case1", damping_ratio=0.005)
+    model = ModalBasis(p).generalized_model()
+    K = k_grid(model, [0.0, TOP], C.N_K)
+    Ks, Cs = model.aero_at(K)
+    return p, model, K, Ks + 1j * Cs
+
+
+@pytest.fixture
+def small_blocks(monkeypatch):
+    monkeypatch.setattr(cbk, "MIN_BLOCK", 1)
+
+
+def test_blocks_are_the_deck_shapes(case1, small_blocks):
+    """Case 1's deck: one block per half-wave shape (its vertical and
+    torsional modes together), the lateral modes alone (Theodorsen's
+    derivatives have no drag terms); the coupling across blocks is round-off
+    of the lumped stations."""
+    p, model, K, A = case1
+    blocks, ratio = cbk.coupling_blocks(A, range(p.modes.n_modes))
+    assert len(blocks) >= 5
+    assert ratio < 1e-5
+    sym = np.asarray(p.modes.symmetry)
+    for b in blocks:
+        assert len(set(np.sign(sym[list(b)]))) == 1         # one symmetry per block
+        assert len(b) <= 2
+    # a vertical mode and the torsional mode of its shape share a block
+    assert (0, 1) in blocks
+
+
+def fake_natural(n, labels=None):
+    """What :func:`.certificate._search` reads of the natural modes, for a
+    modal model given directly (shapes: the modal coordinates)."""
+    return types.SimpleNamespace(n_modes=n, shapes=np.eye(n),
+                                 labels=tuple(labels or [f"m{j}" for j in range(n)]))
+
+
+def search_kept(problem, model, K, natural):
+    A = np.stack([a + 1j * b for a, b in zip(*model.aero_at(K))])
+    return C._search_kept(problem, [0.0, TOP], natural, range(natural.n_modes), K, model, A,
+                          TOP)
+
+
+def test_block_search_has_the_one_block_onset(case1, small_blocks, monkeypatch):
+    """Searched block by block, the lowest onset is that of the search over
+    every kept mode as one block (to Newton's accuracy: the coupling across
+    blocks is 5e-7 relative)."""
+    p, model, K, A = case1
+    nat = fake_natural(model.Mg.shape[0])
+    found, _, branches, blocks = search_kept(p, model, K, nat)
+    assert blocks.n >= 5 and blocks.ratio < 0.5
+    assert len(branches) == model.Mg.shape[0]
+    U_ref, mode_ref = lowest(model, TOP)[:2]
+    assert found[0].mode == mode_ref + 1
+    np.testing.assert_allclose(found[0].U, U_ref, rtol=1e-8)
+    # and as one block, when nothing may split
+    monkeypatch.setattr(cbk, "BLOCK_COUPLING", -1.0)
+    one = search_kept(p, model, K, nat)
+    assert one[3].n == 1
+    np.testing.assert_allclose(found[0].U, one[0][0].U, rtol=1e-8)
+
+
+def test_blocks_that_couple_fail_the_check(case1, small_blocks, monkeypatch):
+    """Split where the modes do couple (a vertical mode from its torsional
+    mode), the bound sees it: the check fails and the kept modes are searched
+    as one block, with the same lowest onset."""
+    p, model, K, A = case1
+    blocks, ratio = cbk.coupling_blocks(A, range(model.Mg.shape[0]), threshold=np.inf)
+    assert len(blocks) == model.Mg.shape[0] and ratio > 0.1
+    nat = fake_natural(model.Mg.shape[0])
+    per = []
+    for b in blocks:
+        _, bm, br, _ = C._search(p, [0.0, TOP], nat, indices=b, K=K, lowest=True, full=model)
+        per.append((bm, br))
+    bad, r = cbk.block_violations(model, A, K, blocks, per, TOP)
+    assert bad and r >= 0.5
+    monkeypatch.setattr(cbk, "BLOCK_COUPLING", np.inf)         # every mode alone
+    found, _, _, blk = search_kept(p, model, K, nat)
+    assert blk.n == 1
+    np.testing.assert_allclose(found[0].U, lowest(model, TOP)[0], rtol=1e-8)
+
+
+def test_a_planted_lower_flutter_in_a_later_block_is_found(case1, small_blocks):
+    """A weak mode moving only the antisymmetric deck modes, with a galloping
+    of its own at 70 % of the deck's coupled flutter, sits in an
+    antisymmetric block searched after the symmetric one that holds the
+    coupled flutter: its onset is the certificate's lowest, where the
+    closed form and the one-block search put it."""
+    p, deck, K, A = case1
+    n = deck.Mg.shape[0]
+    sym = np.asarray(p.modes.symmetry)
+    U_c = lowest(deck, TOP)[0]
+    f_w = 0.45
+    u = np.where(sym < 0, 1.0, 0.0)
+    w_w = 2 * np.pi * f_w
+    U_w = 0.7 * U_c
+    g = deck.width * (deck.alpha + deck.beta * w_w**2) / U_w
+    model = with_weak_mode(deck, 1e-3, u, f_w, g=g)
+    Km = k_grid(model, [0.0, TOP], C.N_K)
+    nat = fake_natural(n + 1)
+    found, _, _, blocks = search_kept(p, model, Km, nat)
+    assert blocks.n >= 2
+    weak_block = [b for b in blocks.members if n in b][0]
+    assert min(weak_block) > 0 and all(sym[j] < 0 for j in weak_block if j < n)
+    assert found[0].mode == n + 1
+    np.testing.assert_allclose(found[0].U, U_w, rtol=2e-3)
+    np.testing.assert_allclose(found[0].U, lowest(model, TOP)[0], rtol=1e-8)
+
+
+def test_dongting_like_certificate_records_its_blocks(monkeypatch):
+    """End to end on damped case 1 with small blocks allowed: the result
+    records the blocks, and the certificate's lowest onset is that of the
+    search as one block."""
+    from flutterbench import solve
+    monkeypatch.setattr(cbk, "MIN_BLOCK", 1)
+    ds = solve(build_problem("case1", damping_ratio=0.005), "full-order", critical_only=True)
+    assert "blocks of" in ds.attrs["certificate_blocks"]
+    assert "blocks that do not couple" in ds.attrs["certificate_basis"]
+    monkeypatch.setattr(cbk, "BLOCK_COUPLING", -1.0)
+    ref = solve(build_problem("case1", damping_ratio=0.005), "full-order", critical_only=True)
+    assert ref.attrs["certificate_blocks"] == "one block"
+    assert ds.attrs["certificate_status"] == ref.attrs["certificate_status"] == "passed"
+    assert ds.attrs["certificate_lowest_mode"] == ref.attrs["certificate_lowest_mode"]
+    np.testing.assert_allclose(ds.attrs["certificate_lowest_wind_speed"],
+                               ref.attrs["certificate_lowest_wind_speed"], rtol=1e-9)
