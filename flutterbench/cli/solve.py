@@ -9,6 +9,11 @@ import json
 
 from ..errors import TooManyModesError
 from .commands import UsageError, command
+
+#: what each point status that is not "ok" means, in a line (results.schema.POINT_STATUS)
+POINT_MEANING = {"overdamped": "the branch lost its oscillation: a physical outcome",
+                 "not converged": "no converged solution",
+                 "not reached": "the branch has no solution there"}
 from .options import (check_output, damping_options, derivative_options, modes_option,
                       parse_speeds, positive_int)
 
@@ -182,7 +187,16 @@ def _solve(p):
                   f"{ds.attrs['residual_estimate_after']:.3g} after)")
         if ds.attrs.get("fallbacks"):
             print(f"warning: {ds.attrs['fallbacks']} (slower than the fast path)")
-        if not s["converged"]:
+        for kind, head in (("overdamped", "note"), ("not converged", "warning"),
+                           ("not reached", "note")):
+            rows = [r for r in s["points_not_ok"] if r["status"] == kind]
+            if rows:
+                where = "; ".join(f"mode {r['mode']} ({r['label']}) at {r['count']} speeds "
+                                  f"from {r['from_speed']:g} to {r['to_speed']:g} m/s"
+                                  for r in rows)
+                print(f"{head}: {sum(r['count'] for r in rows)} (speed, mode) points "
+                      f"{kind} ({POINT_MEANING[kind]}): {where}")
+        if not s["converged"] and not s["points_not_ok"]:
             print("warning: some (speed, mode) points have no converged solution "
                   "(see the result's 'converged' variable)")
         for k in ("estimate_selberg", "estimate_van_der_put"):

@@ -252,5 +252,28 @@ def summary(ds: xr.Dataset) -> dict:
         if key in ds.attrs:
             out[key] = ds.attrs[key]
     out["converged"] = bool(ds.converged.all())
+    out["points_not_ok"] = points_not_ok(ds)
     out["wind_speed_range"] = [float(ds.wind_speed.min()), float(ds.wind_speed.max())]
+    return out
+
+
+def points_not_ok(ds: xr.Dataset) -> list:
+    """The points without a converged oscillatory eigenvalue, grouped by
+    ``point_status`` and mode: ``[{"status", "mode", "label", "count",
+    "from_speed", "to_speed"}, ...]`` (speeds in m/s), in mode order."""
+    if "point_status" not in ds:
+        return []
+    st = np.asarray(ds.point_status.values, dtype=str)
+    U = np.asarray(ds.wind_speed.values, float)
+    out = []
+    for j, k in enumerate(ds.mode.values):
+        for status in POINT_STATUS:
+            if status == "ok":
+                continue
+            at = np.flatnonzero(st[:, j] == status)
+            if len(at):
+                lab = ds.mode_label.values[j] if "mode_label" in ds else ""
+                out.append({"status": status, "mode": int(k), "label": str(lab),
+                            "count": int(len(at)), "from_speed": float(U[at[0]]),
+                            "to_speed": float(U[at[-1]])})
     return out
