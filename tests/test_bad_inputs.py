@@ -572,6 +572,15 @@ def test_a_300_km_deck_flutters_where_the_two_dof_determinant_says(files):
                          modes=sorted({1, 4, v + 1, t + 1, 60}))
     assert multi.attrs["status"] == "flutter"
     assert float(multi.critical_wind_speed) == pytest.approx(ref, rel=1e-3)
+    # the result says that the grid was extended, and how far
+    grid = multi.attrs["ksearch_k_grid"]
+    assert "added above K" in grid and "still growing" in grid
+    n_total, n_added = int(grid.split()[0]), int(grid.split("; ")[1].split()[0])
+    assert 0 < n_added < n_total
+    plain = fb.solve("case1", "multimode", wind_speeds=np.arange(0.0, 181.0, 30.0),
+                     certify=False)
+    assert "added" not in plain.attrs["ksearch_k_grid"]
+    assert plain.attrs["ksearch_k_grid"].startswith("300 reduced frequencies")
 
 
 # ------------------------------------------------ TypeError: bugs stay bugs

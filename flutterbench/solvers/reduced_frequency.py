@@ -156,6 +156,7 @@ class ReducedFrequencySolver(Solver):
                              "K-method's search function is k_method_damping")
         out.attrs["table_fallbacks"] = int(n_fallback)
         out.attrs["pk_retries"] = int(table.n_retries)
+        out.attrs["ksearch_k_grid"] = k_grid_text(K_grid, red.n_k, red.model.width)
         if n_dense is not None:
             out.attrs["continuation_dense_solves"] = int(n_dense)
         return out
@@ -179,3 +180,19 @@ class ReducedFrequencySolver(Solver):
         """A candidate of the enlarged basis is this method's own answer on a
         larger basis: adopt it (default modes only; see the template)."""
         return _Onset(candidate.U, candidate.lam, candidate.q)
+
+
+def k_grid_text(K_grid, n_k, width):
+    """What the K-search's grid covered, for the result (``ksearch_k_grid``):
+    its points, reduced frequencies and reduced velocities ``U / (f B) = 2 pi
+    / K``, and the points added towards low speeds where a branch grew at the
+    grid's first K (:func:`.frequency.branches.stable_start`)."""
+    K = np.asarray(K_grid, float)
+    text = (f"{len(K)} reduced frequencies K = B w / U from {K[0]:.4g} to {K[-1]:.4g} "
+            f"(U/(fB) {2 * np.pi / K[0]:.3g} to {2 * np.pi / K[-1]:.3g}), log-spaced")
+    extra = len(K) - int(n_k)
+    if extra > 0:
+        text += (f"; {extra} of them added above K = {K[extra]:.4g} (towards low speeds): a "
+                 f"branch was still growing at the default grid's first K")
+    return text
+
