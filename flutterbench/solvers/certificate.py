@@ -146,23 +146,30 @@ def modal_candidates(problem, wind_speeds, natural, starts=None, n_k=N_K, indice
 
 
 def _search(problem, wind_speeds, natural, starts=None, n_k=N_K, indices=None, K=None,
-            lowest=False, full=None, cap=None):
+            lowest=False, full=None, cap=None, memo=None):
     """:func:`modal_candidates`, the model and branches it searched, and the
     positions of the branches with an onset (``lowest``: only the lowest onset
     is sure to be among them, :func:`_lowest_onsets`, and none above ``cap``
     is solved).  ``full``: the reduced model of all of ``natural``, if built
-    already."""
+    already; ``memo``: a dict of the models and branches already tracked on
+    the grid ``K`` (by modes), read and filled."""
     U = np.asarray(wind_speeds, float)
     idx = list(range(natural.n_modes)) if indices is None else [int(i) for i in indices]
-    if full is None:
-        model = ModalBasis(problem, indices=idx, natural=natural).generalized_model()
-    else:
-        model = full if len(idx) == natural.n_modes else submodel(full, idx)
     Phi = natural.shapes[:, idx]
     pos = {j: k for k, j in enumerate(idx)}
     starts = list(idx) if starts is None else list(starts)
-    branches = track_branches(model, k_grid(model, U, n_k) if K is None else K,
-                              [pos[j] for j in starts])
+    key = (tuple(idx), tuple(starts))
+    if memo is not None and K is not None and key in memo:
+        model, branches = memo[key]
+    else:
+        if full is None:
+            model = ModalBasis(problem, indices=idx, natural=natural).generalized_model()
+        else:
+            model = full if len(idx) == natural.n_modes else submodel(full, idx)
+        branches = track_branches(model, k_grid(model, U, n_k) if K is None else K,
+                                  [pos[j] for j in starts])
+        if memo is not None and K is not None:
+            memo[key] = (model, branches)
     # one candidate per branch: its lowest onset (dips refined)
     onsets = ksearch_onsets(model, branches, U) if not lowest else _lowest_onsets(
         model, branches, U, cap)
@@ -300,11 +307,12 @@ def _search_basis(problem, top, modes):
     K = k_grid(full, speeds, N_K)
     part, A = set_aside(full, modes, K, top)
     part = prescreen(problem, modes, full, A, K, part, top)
+    memo = {}          # blocks tracked in one round, unchanged in the next, are not again
     for _ in range(ROUNDS):
         if not part.aside:
             break
         found, model, branches, blocks = _search_kept(problem, speeds, modes, part.kept, K,
-                                                      full, A, top)
+                                                      full, A, top, memo)
         blame, ratio = kept_violations(full, A, K, part, model, branches, top)
         if not blame:
             return polished(full, modes, part.kept, found), replace(part, ratio=ratio), blocks
@@ -313,7 +321,7 @@ def _search_basis(problem, top, modes):
         part = partition(modes, range(modes.n_modes),
                          set(part.aside) - {j for j, _ in blame})
     every = tuple(range(modes.n_modes))
-    found, _, _, blocks = _search_kept(problem, speeds, modes, every, K, full, A, top)
+    found, _, _, blocks = _search_kept(problem, speeds, modes, every, K, full, A, top, memo)
     if blocks.n > 1:
         found = polished(full, modes, every, found)
     return found, SetAside(every, (), 0.0, 0.0), blocks
@@ -336,7 +344,7 @@ class Blocks:
                 f"{self.ratio:.2g} of each block's smallest singular value at its branches)")
 
 
-def _search_kept(problem, speeds, modes, kept, K, full, A, top):
+def _search_kept(problem, speeds, modes, kept, K, full, A, top, memo=None):
     """:func:`_search` (lowest onset) of the kept modes, block by block where
     they split into blocks that do not couple (:mod:`.certificate_blocks`),
     else as one.  Returns the candidates (modal vectors in the coordinates
@@ -348,7 +356,7 @@ def _search_kept(problem, speeds, modes, kept, K, full, A, top):
         found, per, cap = [], [], None
         for b in blocks:
             f, bmodel, branches, _ = _search(problem, speeds, modes, indices=b, K=K,
-                                             lowest=True, full=full, cap=cap)
+                                             lowest=True, full=full, cap=cap, memo=memo)
             at = [pos[j] for j in b]
             for c in f:
                 q = np.zeros(len(kept), complex)
@@ -365,7 +373,7 @@ def _search_kept(problem, speeds, modes, kept, K, full, A, top):
         log.info("certificate: %d of %d blocks couple more than their bound allows: the "
                  "kept modes searched as one", len(bad), len(blocks))
     found, model, branches, _ = _search(problem, speeds, modes, indices=kept, K=K,
-                                        lowest=True, full=full)
+                                        lowest=True, full=full, memo=memo)
     return found, model, branches, Blocks()
 
 

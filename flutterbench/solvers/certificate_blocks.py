@@ -49,7 +49,7 @@ from scipy.sparse.csgraph import connected_components
 from .certificate_basis import SCREEN, gershgorin_scaling
 
 #: relative coupling below which two kept modes are not joined into one block
-BLOCK_COUPLING = 1e-5
+BLOCK_COUPLING = 1e-3
 #: blocks smaller than this are joined (smallest first): below it a block's dense
 #: solves cost less than the per-K work around them
 MIN_BLOCK = 16
