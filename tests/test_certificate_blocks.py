@@ -147,3 +147,30 @@ def test_dongting_like_certificate_records_its_blocks(monkeypatch):
     assert ds.attrs["certificate_lowest_mode"] == ref.attrs["certificate_lowest_mode"]
     np.testing.assert_allclose(ds.attrs["certificate_lowest_wind_speed"],
                                ref.attrs["certificate_lowest_wind_speed"], rtol=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_weak_modes_leave_the_lowest_onset_unchanged(case1, small_blocks, seed):
+    """Random weak modes (coupling 1e-5 to 1e-2, moving one symmetry class of
+    the deck modes or both, a galloping of their own from none to an onset
+    at a third of the deck's flutter): searched in blocks (or, where the
+    bound fails, as one), the lowest onset and its branch are those of the
+    search over every mode as one block."""
+    p, deck, _, _ = case1
+    rng = np.random.default_rng(100 + seed)
+    n = deck.Mg.shape[0]
+    sym = np.asarray(p.modes.symmetry)
+    side = rng.choice([-1, 0, 1])
+    u = rng.standard_normal(n) * (np.sign(sym) == side if side else 1.0)
+    eps, f_w = 10 ** rng.uniform(-5, -2), rng.uniform(0.1, 1.5)
+    w_w = 2 * np.pi * f_w
+    g = rng.uniform(0.0, 1.0) * deck.width * (deck.alpha + deck.beta * w_w**2) / 45.0
+    model = with_weak_mode(deck, eps, u, f_w, g=g)
+    K = k_grid(model, [0.0, TOP], C.N_K)
+    found, _, _, blocks = search_kept(p, model, K, fake_natural(n + 1))
+    U_ref, mode_ref = lowest(model, TOP)[:2]
+    if not np.isfinite(U_ref):
+        assert not found
+        return
+    assert found[0].mode == mode_ref + 1
+    np.testing.assert_allclose(found[0].U, U_ref, rtol=1e-7)
