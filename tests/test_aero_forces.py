@@ -195,3 +195,26 @@ def test_zero_wind_gives_zero_forces(deck_system):
     model = AeroelasticModel(deck_system, "theodorsen", RHO)
     Kae, Cae = model.matrices(0.0, 1.0)
     assert Kae.nnz == 0 and Cae.nnz == 0
+
+
+@pytest.mark.parametrize("formulation", ["lumped", "consistent"])
+def test_projected_patterns_are_the_plain_projection(general_set, formulation):
+    """``Phi^T P_j Phi`` on the DOFs the patterns touch (humen: its cables,
+    hangers and towers carry no self-excited force) equals the plain product
+    over every DOF, for a random Phi; patterns replaced are projected anew."""
+    from flutterbench.cases import get_case
+    system = assemble(get_case("humen").structure)
+    model = AeroelasticModel(system, general_set, 1.25, formulation)
+    Phi = np.random.default_rng(3).standard_normal((system.n_dofs, 7))
+    plain = np.stack([Phi.T @ (model.patterns[k] @ Phi) for k in DERIVATIVE_NAMES])
+    P = model.projected_patterns(Phi)
+    assert P.shape == (18, 7, 7)
+    np.testing.assert_allclose(P, plain, rtol=0, atol=1e-13 * np.abs(plain).max())
+    # one mode as a 1-D vector
+    np.testing.assert_allclose(model.projected_patterns(Phi[:, 2])[:, 0, 0], plain[:, 2, 2],
+                               rtol=0, atol=1e-13 * np.abs(plain).max())
+    # a new set of patterns (here: one of them doubled) is not projected from the old one
+    model.patterns = dict(model.patterns, H4=2 * model.patterns["H4"])
+    i = DERIVATIVE_NAMES.index("H4")
+    np.testing.assert_allclose(model.projected_patterns(Phi)[i], 2 * plain[i], rtol=0,
+                               atol=2e-13 * np.abs(plain).max())

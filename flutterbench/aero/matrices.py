@@ -310,6 +310,10 @@ class AeroelasticModel:
     def projected_patterns(self, Phi):
         """Modal projections ``Phi^T P_j Phi`` of every pattern, shape (18, m, m).
 
+        Only the rows of ``Phi`` at the DOFs the patterns touch enter (the
+        deck's, :meth:`_stacked_patterns`): one sparse product with the
+        stacked patterns, then 18 small dense ones.
+
         Parameters
         ----------
         Phi : ndarray, shape (nq, m) or (nq,)
@@ -321,7 +325,25 @@ class AeroelasticModel:
         if Phi.ndim != 2 or Phi.shape[0] != self.system.n_dofs:
             raise ValueError(f"Phi must have shape ({self.system.n_dofs}, m) (independent "
                              f"DOFs x modes), got {Phi.shape}")
-        return np.stack([Phi.T @ (self.patterns[k] @ Phi) for k in DERIVATIVE_NAMES])
+        touched, S = self._stacked_patterns()
+        Pt = Phi[touched]                                   # (t, m): the rest meets zeros
+        Y = (S @ Pt).reshape(len(DERIVATIVE_NAMES), len(touched), Pt.shape[1])
+        return np.matmul(Pt.T[None], Y)
+
+    def _stacked_patterns(self):
+        """The DOFs the patterns touch (union of their rows and columns with a
+        stored entry, shape (t,)) and the 18 patterns restricted to them,
+        stacked (sparse, shape (18 t, t)); built once per set of patterns."""
+        key = tuple(id(self.patterns[k]) for k in DERIVATIVE_NAMES)
+        cached = getattr(self, "_stack", None)
+        if cached is None or cached[0] != key:
+            mats = [sp.csr_matrix(self.patterns[k]) for k in DERIVATIVE_NAMES]
+            touched = np.unique(np.concatenate(
+                [np.concatenate([m.indices, np.repeat(np.arange(m.shape[0]), np.diff(m.indptr))])
+                 for m in mats]))
+            S = sp.vstack([m[touched][:, touched] for m in mats]).tocsr()
+            cached = self._stack = (key, touched, S)
+        return cached[1], cached[2]
 
     def kinds(self):
         """Boolean mask over the 18 derivatives: True for displacement (stiffness) terms."""
