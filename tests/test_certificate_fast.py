@@ -22,8 +22,8 @@ from flutterbench.band import modes_up_to
 from flutterbench.cases import build_problem
 from flutterbench.solvers import certificate as C
 from flutterbench.solvers import certificate_basis as cb
-from flutterbench.solvers.frequency.ksearch import (GeneralizedModel, k_grid, ksearch_onsets,
-                                                    track_branches)
+from flutterbench.solvers.frequency.ksearch import (GeneralizedModel, k_grid,
+                                                    ksearch_onsets, track_branches)
 from flutterbench.solvers.frequency.modal import ModalBasis
 
 @pytest.fixture(scope="module")
@@ -190,3 +190,75 @@ def test_kept_onsets_are_those_of_the_whole_basis(damped_humen):
     modes, _ = C.certificate_modes(p, p.modes.n_modes)
     ref = C.modal_candidates(p, [0.0, float(ds.critical_wind_speed) * (1 + C.MARGIN)], modes)
     np.testing.assert_allclose(ds.attrs["certificate_lowest_wind_speed"], ref[0].U, rtol=1e-9)
+
+
+def plain_violations(model, A, K, part, branches, top):
+    """:func:`cb.kept_violations` point by point from the explicit polynomial
+    ``P(w) = Kg + i w D - w^2 (Mg + A)`` (standard Rayleigh damping): the
+    Schur-complement bound of the module docstring, written out."""
+    kept, aside = list(part.kept), list(part.aside)
+    D = model.alpha * model.Mg + model.beta * model.Kg
+    blame, ratio = {}, 0.0
+    for br in branches:
+        im = br.w.imag
+        cross = np.flatnonzero(np.sign(im[:-1]) != np.sign(im[1:]))
+        for t, (Kt, wt) in enumerate(zip(br.K, br.w)):
+            g = int(np.flatnonzero(K == Kt)[0])
+            if t in cross or t - 1 in cross or not wt.real > 0 or \
+                    model.width * wt.real / Kt > top:
+                continue
+            w = wt.real
+            P = model.Kg + 1j * w * D - w**2 * (model.Mg + A[g])
+            PB = P[np.ix_(aside, aside)]
+            pjj = np.abs(np.diag(PB))
+            rB = np.abs(PB).sum(axis=1) - pjj
+            jA = np.linalg.norm(P[np.ix_(aside, kept)], axis=1)
+            Aj = np.linalg.norm(P[np.ix_(kept, aside)], axis=0)
+            mu = pjj - rB
+            if np.any(mu <= 0):
+                return None, np.inf                    # not used below
+            terms = Aj * (jA + rB * np.max(jA / mu)) / pjj
+            eps2 = terms.sum()
+            if eps2 < cb.SCREEN * 2 * abs(wt) * abs(wt.imag):
+                continue
+            smin = 1.0 / np.linalg.norm(np.linalg.inv(P[np.ix_(kept, kept)]))
+            ratio = max(ratio, eps2 / smin)
+            if eps2 >= 0.5 * smin:
+                order = np.argsort(-terms)
+                left = eps2 - np.cumsum(terms[order])
+                n = int(np.searchsorted(-left, -0.25 * smin)) + 1
+                for i in order[:n]:
+                    blame[aside[i]] = max(blame.get(aside[i], 0.0), terms[i] / eps2)
+    return blame, ratio
+
+
+@pytest.mark.parametrize("extra", [False, True])
+def test_kept_violations_is_the_plain_bound(damped_humen, extra):
+    """The vectorised bound equals the point-by-point one on damped humen's
+    certificate basis (the kept modes' branches, crossings of the real axis
+    among them), as set aside (no violation) and
+    with the kept torsional deck modes set aside too (``extra``: violations,
+    blamed)."""
+    p = damped_humen
+    modes, _ = C.certificate_modes(p, p.modes.n_modes)
+    full = ModalBasis(p, natural=modes).generalized_model()
+    assert not full.modified
+    top = 100.0
+    K = k_grid(full, [0.0, top], C.N_K)
+    part, A = cb.set_aside(full, modes, K, top)
+    assert part.aside
+    if extra:
+        torsion = {j for j in part.kept if modes.labels[j].endswith("-T")}
+        assert len(torsion) >= 2
+        part = cb.partition(modes, range(modes.n_modes), set(part.aside) | torsion)
+    sub = cb.submodel(full, part.kept)
+    branches = track_branches(sub, K, range(len(part.kept)))
+    assert any(np.any(br.w.imag < 0) for br in branches)      # crossings in the range
+    blame, ratio = cb.kept_violations(full, A, K, part, sub, branches, top)
+    ref_blame, ref_ratio = plain_violations(full, A, K, part, branches, top)
+    assert ref_blame is not None
+    assert (ref_ratio > 0.5) == extra and (len(ref_blame) > 1) == extra
+    np.testing.assert_allclose(ratio, ref_ratio, rtol=1e-9)
+    assert sorted(j for j, _ in blame) == sorted(ref_blame)
+    for j, share in blame:
+        np.testing.assert_allclose(share, ref_blame[j], rtol=1e-9)

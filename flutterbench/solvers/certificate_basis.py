@@ -369,75 +369,102 @@ def kept_violations(model, A, K_grid, part, kept_model, branches, top):
         Largest ``eps_2 ||P_AA^-1||_F`` over the points checked (below 1/2:
         none violated).
     """
-    kept, aside = np.asarray(part.kept), np.asarray(part.aside)
+    kept, aside = np.asarray(part.kept, int), np.asarray(part.aside, int)
     if len(aside) == 0:
         return [], 0.0
     K_grid = np.asarray(K_grid, float)
-    index = {float(k): g for g, k in enumerate(K_grid)}
-    pairs = {}
+    g, wc = kept_points(model.width, K_grid, branches, top)
+    if len(g) == 0:
+        return [], 0.0
+    beta = float(model.beta)
+    mod = bool(model.modified) and beta != 0.0
+    # the set-aside block's coupling at the grid points that hold a kept point, (k, b) each
+    grid, at = np.unique(g, return_inverse=True)
+    ABB = A[np.ix_(grid, aside, aside)]                              # (k, b, b)
+    ajj = ABB.diagonal(axis1=1, axis2=2)                             # complex diagonal
+    aBB = np.abs(ABB)
+    rB_g = aBB.sum(axis=2) - aBB.diagonal(axis1=1, axis2=2)
+    nrm_jA_g = np.linalg.norm(A[np.ix_(grid, aside, kept)], axis=2)
+    nrm_Aj_g = np.linalg.norm(A[np.ix_(grid, kept, aside)], axis=1)
+    # every kept point at once, (p, b)
+    w = wc.real[:, None]                                             # (p, 1)
+    f = w**2 * (1 + beta * w if mod else 1.0)                        # coupling scale (p, 1)
+    rB, nrm_jA, nrm_Aj, ajj = f * rB_g[at], f * nrm_jA_g[at], f * nrm_Aj_g[at], ajj[at]
+    mB, kB = np.diag(model.Mg)[aside], np.diag(model.Kg)[aside]
+    pjj = (kB + 1j * w * (model.alpha * mB + beta * kB)
+           - w**2 * (mB + ajj) - (1j * beta * w**3 * ajj.real if mod else 0.0))
+    apjj = np.abs(pjj)
+    mu = apjj - rB
+    bad_mu = np.any(mu <= 0, axis=1)
+    rho = np.max(nrm_jA / np.where(mu > 0, mu, np.inf), axis=1, keepdims=True)
+    terms = nrm_Aj * (nrm_jA + rB * rho) / apjj                      # (p, b)
+    eps2 = terms.sum(axis=1)
+    # sigma_min of P_AA(w) is about 2 |w| |Im w_A| (first order): where eps_2 is
+    # below SCREEN of that, the point passes without the inverse below
+    smin = np.full(len(w), np.inf)
+    need = bad_mu | (eps2 >= SCREEN * 2 * np.abs(wc) * np.abs(wc.imag))
+    if need.any():
+        smin[need] = kept_sigma_lower(kept_model, K_grid, g[need], w[need, 0])
+    viol = bad_mu | (eps2 >= 0.5 * smin)
+    ok = ~bad_mu & need
+    ratio = float(np.max(eps2[ok] / np.maximum(smin[ok], 1e-300))) if ok.any() else 0.0
+    blame = {}
+    for r in np.flatnonzero(viol):
+        # the largest shares, until what is left is below half the margin
+        order = np.argsort(-terms[r])
+        left = eps2[r] - np.cumsum(terms[r][order])
+        n = int(np.searchsorted(-left, -0.25 * smin[r])) + 1
+        for j in set(aside[order[:n]]) | set(aside[mu[r] <= 0]):
+            blame[int(j)] = max(blame.get(int(j), 0.0),
+                                float(terms[r][aside == j][0] / max(eps2[r], 1e-300)))
+    if bad_mu.any():
+        ratio = np.inf
+    return sorted(blame.items(), key=lambda t: -t[1]), ratio
+
+
+def kept_points(width, K_grid, branches, top):
+    """The kept branches' points that :func:`kept_violations` checks: on the
+    grid, ``Re w > 0``, speed ``width Re w / K`` up to ``top`` (m/s), not at
+    either end of a grid interval where the branch's ``Im w`` changes sign.
+
+    Returns
+    -------
+    g : int ndarray, shape (p,)
+        Their grid points (0-based in ``K_grid``).
+    w : complex ndarray, shape (p,)
+        Their eigenvalues, rad/s.
+    """
+    order = np.argsort(K_grid, kind="stable")
+    Ks = K_grid[order]
+    gs, ws = [], []
     for br in branches:
-        im = br.w.imag
+        K, wb = np.asarray(br.K, float), np.asarray(br.w, complex)
+        at = np.clip(np.searchsorted(Ks, K), 0, len(Ks) - 1)
+        on = Ks[at] == K
+        im = wb.imag
         near_cross = np.zeros(len(im), bool)
         s = np.flatnonzero(np.sign(im[:-1]) != np.sign(im[1:]))
         near_cross[s] = near_cross[s + 1] = True
-        for t, (Kt, wt) in enumerate(zip(br.K, br.w)):
-            g = index.get(float(Kt))
-            if g is None or near_cross[t] or not wt.real > 0:
-                continue
-            if model.width * wt.real / Kt > top:
-                continue
-            pairs.setdefault(g, []).append(complex(wt))
-    beta = float(model.beta)
-    mod = bool(model.modified) and beta != 0.0
-    dB = np.diag(model.Mg)[aside], np.diag(model.Kg)[aside]
-    blame, ratio = {}, 0.0
-    for g, ws in pairs.items():
-        wc = np.asarray(ws)
-        w = wc.real[:, None]                                         # (p, 1)
-        Ag = A[g]
-        f = w**2 * (1 + beta * w if mod else 1.0)                    # coupling scale (p, 1)
-        ABB = np.abs(Ag[np.ix_(aside, aside)])
-        rB = f * (ABB.sum(axis=1) - np.diag(ABB))[None, :]           # (p, b)
-        nrm_jA = f * np.linalg.norm(Ag[np.ix_(aside, kept)], axis=1)[None, :]
-        nrm_Aj = f * np.linalg.norm(Ag[np.ix_(kept, aside)], axis=0)[None, :]
-        ajj = Ag[aside, aside]
-        ks_jj = ajj.real
-        pjj = (dB[1] + 1j * w * (model.alpha * dB[0] + beta * dB[1])
-               - w**2 * (dB[0] + ajj) - (1j * beta * w**3 * ks_jj if mod else 0.0))
-        apjj = np.abs(pjj)
-        mu = apjj - rB
-        bad_mu = np.any(mu <= 0, axis=1)
-        rho = np.max(nrm_jA / np.where(mu > 0, mu, np.inf), axis=1, keepdims=True)
-        terms = nrm_Aj * (nrm_jA + rB * rho) / apjj                  # (p, b)
-        eps2 = terms.sum(axis=1)
-        # sigma_min of P_AA(w) is about 2 |w| |Im w_A| (first order): where eps_2 is
-        # below SCREEN of that, the point passes without the inverse below
-        smin = np.full(len(w), np.inf)
-        need = bad_mu | (eps2 >= SCREEN * 2 * np.abs(wc) * np.abs(wc.imag))
-        if need.any():
-            C = kept_model.coefficients(float(K_grid[g]))
-            wn = w[need, 0]
-            P = sum((wn ** p)[:, None, None] * np.asarray(Cp)[None] for p, Cp in enumerate(C))
-            # a lower bound of sigma_min: 1 / ||P^-1||_F (one batched inverse, no SVD)
-            try:
-                smin[need] = 1.0 / np.linalg.norm(np.linalg.inv(P), axis=(1, 2))
-            except np.linalg.LinAlgError:
-                smin[need] = [1.0 / np.linalg.norm(np.linalg.pinv(Pk)) for Pk in P]
-        viol = bad_mu | (eps2 >= 0.5 * smin)
-        ok = ~bad_mu & need
-        if ok.any():
-            ratio = max(ratio, float(np.max(eps2[ok] / np.maximum(smin[ok], 1e-300))))
-        for r in np.flatnonzero(viol):
-            # the largest shares, until what is left is below half the margin
-            order = np.argsort(-terms[r])
-            left = eps2[r] - np.cumsum(terms[r][order])
-            n = int(np.searchsorted(-left, -0.25 * smin[r])) + 1
-            for j in set(aside[order[:n]]) | set(aside[mu[r] <= 0]):
-                blame[int(j)] = max(blame.get(int(j), 0.0),
-                                    float(terms[r][aside == j][0] / max(eps2[r], 1e-300)))
-        if bad_mu.any():
-            ratio = np.inf
-    return sorted(blame.items(), key=lambda t: -t[1]), ratio
+        with np.errstate(divide="ignore", invalid="ignore"):
+            keep = on & ~near_cross & (wb.real > 0) & ~(width * wb.real / K > top)
+        gs.append(order[at[keep]])
+        ws.append(wb[keep])
+    return (np.concatenate(gs) if gs else np.zeros(0, int),
+            np.concatenate(ws) if ws else np.zeros(0, complex))
+
+
+def kept_sigma_lower(kept_model, K_grid, g, w):
+    """``1 / ||P_AA(w)^-1||_F``, a lower bound of ``sigma_min(P_AA(w))``, at
+    points ``(K_grid[g], w)`` (w real, shape (p,)): one batched inverse, no SVD."""
+    grid, at = np.unique(g, return_inverse=True)
+    C = kept_model.coefficients(K_grid[grid])
+    P = sum((w ** p)[:, None, None] * (np.asarray(Cp)[at] if np.ndim(Cp) == 3 else
+                                       np.asarray(Cp)[None])
+            for p, Cp in enumerate(C))
+    try:
+        return 1.0 / np.linalg.norm(np.linalg.inv(P), axis=(1, 2))
+    except np.linalg.LinAlgError:
+        return np.array([1.0 / np.linalg.norm(np.linalg.pinv(Pk)) for Pk in P])
 
 
 def submodel(model, indices):
