@@ -73,3 +73,35 @@ def test_shift_selects_nearest_modes_on_both_paths():
         sigma = 0.5 * (ref[4] + ref[5]) + 0.1 * (ref[5] - ref[4])  # nearest: 6, 5, then 7 or 4
         got = natural_modes(st, 2, sigma=sigma).omega ** 2
         np.testing.assert_allclose(got, ref[4:6], rtol=1e-9)
+
+
+def test_shift_invert_modes_are_the_natural_modes_with_smaller_residuals():
+    """Lumped humen (massless bending rotations): the modes nearest a shift
+    inside the spectrum and the lowest ones are :func:`natural_modes`' (the
+    same frequencies, shapes up to sign, labels), and their residuals
+    ``||K x - w^2 M x|| / ||K x||`` are no larger; a consistent mass matrix
+    takes natural_modes' own path."""
+    from flutterbench.cases import get_case
+    from flutterbench.structure.modes import shift_invert_modes
+    system = assemble(get_case("humen").structure)
+    assert np.count_nonzero(system.M.diagonal() == 0) > 0          # massless DOFs
+
+    def residual(m):
+        V = m.shapes
+        return (np.linalg.norm(system.K @ V - (system.M @ V) * m.omega**2, axis=0)
+                / np.linalg.norm(system.K @ V, axis=0))
+
+    low = natural_modes(system, 40).omega ** 2
+    for n, sigma in ((12, 0.5 * (low[25] + low[26])), (10, 0.0)):
+        ref = natural_modes(system, n, sigma=sigma)
+        got = shift_invert_modes(system, n, sigma=sigma)
+        np.testing.assert_allclose(got.frequencies, ref.frequencies, rtol=1e-10)
+        G = np.abs(ref.shapes.T @ (system.M @ got.shapes))
+        np.testing.assert_allclose(np.linalg.svd(G, compute_uv=False), 1.0, atol=1e-8)
+        np.testing.assert_allclose(got.shapes.T @ (system.M @ got.shapes), np.eye(n),
+                                   atol=1e-10)
+        assert got.labels == ref.labels
+        assert residual(got).max() <= max(residual(ref).max(), 1e-10)
+    consistent = assemble(get_case("humen").structure, "consistent")
+    a, b = shift_invert_modes(consistent, 6), natural_modes(consistent, 6)
+    np.testing.assert_array_equal(a.omega, b.omega)

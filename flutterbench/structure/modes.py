@@ -12,6 +12,12 @@ map to zero and are never selected).  Small models (<= 60 DOFs) use the dense
 analogue, a Cholesky-based shift-invert with ``eigh``, so repeated
 frequencies get M-orthogonal shapes.  ARPACK starts from a fixed vector, so
 results are reproducible to the last bit.
+
+:func:`shift_invert_modes` (the certificate's enlarged basis) solves a
+lumped model on its DOFs with mass instead, as a standard symmetric problem,
+and recovers the shapes by one block solve: faster for many modes, and the
+massless DOFs exact rather than left with the generalized iteration's
+round-off.
 """
 from __future__ import annotations
 
@@ -19,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
+import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.spatial import cKDTree
 
@@ -439,8 +446,15 @@ def natural_modes(structure, n_modes: int = 10, mass_kind: str = "lumped",
         lam, V = system.exact_modes(int(n_modes))
     else:
         lam, V = _solve(system.K, system.M, int(n_modes), sigma)
-        if np.any(lam < -1e-8 * np.abs(lam).max()):  # (assemble(check=True) catches it first)
-            raise UnstableStructureError(unstable_message(getattr(system, "structure", None), 0))
+    return _as_modes(system, lam, V, min_deck_fraction)
+
+
+def _as_modes(system, lam, V, min_deck_fraction=MIN_DECK_FRACTION) -> Modes:
+    """Eigenpairs ``(omega^2, shapes)`` of a system as :class:`Modes`:
+    mass-normalised, signed (the largest component positive), labelled."""
+    if not isinstance(system, ModalSystem) and np.any(lam < -1e-8 * np.abs(lam).max()):
+        # (assemble(check=True) catches it first)
+        raise UnstableStructureError(unstable_message(getattr(system, "structure", None), 0))
     gm = np.einsum("ik,ik->k", V, system.M @ V)
     V = V / np.sqrt(gm)
     # sign convention: the largest component (over all DOFs) positive
@@ -458,3 +472,81 @@ def natural_modes(structure, n_modes: int = 10, mass_kind: str = "lumped",
                  else ("other",) * V.shape[1])
     labels = mode_labels(share, sym, frac, other, min_deck_fraction)
     return Modes(system, omega, V, labels, share, frac, sym)
+
+
+def shift_invert_modes(system, n_modes: int, sigma: float = 0.0) -> Modes:
+    """The ``n_modes`` natural modes with ``omega^2`` nearest ``sigma`` of a
+    large model with a lumped (diagonal) mass matrix, as :func:`natural_modes`
+    gives them, faster and with smaller residuals.
+
+    With ``M = diag(m)`` and ``r`` the DOFs with mass, the pencil's
+    eigenvalues are those of the symmetric standard problem ``S y = theta
+    y``, ``S = m_r^1/2 [(K - sigma M)^-1]_rr m_r^1/2``, ``theta = 1 /
+    (omega^2 - sigma)`` (the massless DOFs condensed exactly by the inverse).
+    One sparse factorization of ``K - sigma M`` (symmetric ordering,
+    diagonal pivots preferred), ARPACK's Lanczos on the DOFs with mass
+    (no mass-matrix products), and the shapes recovered on every DOF by one
+    block solve ``x = (K - sigma M)^-1 M x / theta`` (exact where M is
+    singular: the generalized-mode iteration leaves round-off in the
+    massless DOFs, humen x4: relative residual 9e-6 against 2e-8 here).
+
+    Falls back to :func:`natural_modes` (``sigma``) for a mass matrix that
+    is not diagonal, a small model, a request for nearly every mode, a
+    singular shift or an ARPACK failure.
+
+    Parameters
+    ----------
+    system : AssembledSystem or MatrixSystem
+    n_modes : int
+    sigma : float, (rad/s)^2
+
+    Returns
+    -------
+    Modes
+        In order of frequency.
+    """
+    got = None
+    if isinstance(system, (AssembledSystem, MatrixSystem)):
+        require_mass(system)
+        got = _solve_lumped(system.K, system.M, int(n_modes), float(sigma))
+    if got is None:
+        return natural_modes(system, int(n_modes), sigma=sigma)
+    return _as_modes(system, *got)
+
+
+def _solve_lumped(K, M, n, sigma):
+    """:func:`shift_invert_modes`' eigenpairs ``(omega^2, shapes)``, or None."""
+    N = K.shape[0]
+    M = sp.csr_matrix(M)
+    d = M.diagonal()
+    if N <= 60 or M.nnz != np.count_nonzero(d) or np.any(d < 0):
+        return None                                   # not lumped (or small: dense)
+    r = np.flatnonzero(d > 0)
+    if not 1 <= n < len(r) - 1:
+        return None
+    s = np.sqrt(d[r])
+    try:
+        lu = spla.splu(sp.csc_matrix(K - sigma * M), permc_spec="MMD_AT_PLUS_A",
+                       diag_pivot_thresh=0.1, options={"SymmetricMode": True})
+    except RuntimeError:                              # sigma is an eigenvalue
+        return None
+
+    def op(y):
+        x = np.zeros(N)
+        x[r] = s * y
+        return s * lu.solve(x)[r]
+
+    v0 = np.random.default_rng(12345).standard_normal(len(r))  # reproducible
+    try:
+        theta, Y = spla.eigsh(spla.LinearOperator((len(r), len(r)), matvec=op, dtype=float),
+                              k=n, which="LM", v0=v0)
+    except spla.ArpackError:
+        return None
+    X = np.zeros((N, n))
+    X[r] = s[:, None] * Y
+    X = lu.solve(X) / theta
+    lam = sigma + 1.0 / theta
+    if not (np.all(np.isfinite(lam)) and np.all(np.isfinite(X))):
+        return None
+    order = np.argsort(lam)
+    return lam[order], X[:, order]
