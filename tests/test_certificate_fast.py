@@ -262,3 +262,26 @@ def test_kept_violations_is_the_plain_bound(damped_humen, extra):
     assert sorted(j for j, _ in blame) == sorted(ref_blame)
     for j, share in blame:
         np.testing.assert_allclose(share, ref_blame[j], rtol=1e-9)
+
+
+def test_round_off_coupling_leaves_the_other_radii_alone(deck_model):
+    """A mode coupled by round-off only (random entries of 1e-14 of the
+    largest at each K, not of the form e_j e_i a_ji) changes the scaled
+    Gershgorin radii of the coupled modes by a fraction of them, not by
+    their own size (with no floor on the weights: 300 times)."""
+    K = k_grid(deck_model, [0.0, TOP], C.N_K)
+    Ks, Cs = deck_model.aero_at(K)
+    A = Ks + 1j * Cs
+    n, m = A.shape[:2]
+    rng = np.random.default_rng(5)
+    noisy = np.zeros((n, m + 1, m + 1), complex)
+    noisy[:, :m, :m] = A
+    noise = (1e-14 * np.abs(A).max(axis=(1, 2))[:, None, None]
+             * rng.standard_normal((n, 2, m + 1)))
+    noisy[:, m, :], noisy[:, :, m] = noise[:, 0], noise[:, 1]
+    s = cb.gershgorin_scaling(A)
+    coupled = 1 / s > 1e-6 * np.max(1 / s)           # (case 1's lateral modes: round-off)
+    assert 3 <= np.count_nonzero(coupled) < m
+    R = cb.scaled_row_sums(np.abs(A), s)[:, coupled]
+    R_noisy = cb.scaled_row_sums(np.abs(noisy), cb.gershgorin_scaling(noisy))[:, :m][:, coupled]
+    np.testing.assert_allclose(R_noisy, R, rtol=1e-3, atol=1e-4 * R.max())

@@ -84,6 +84,9 @@ ALLOWANCE = 0.25
 SCREEN = 0.05
 #: relative gap to a known frequency within which a count is not trusted
 COUNT_GAP = 1e-9
+#: smallest weight e_i of the scaled Gershgorin bound, relative to the largest
+#: (:func:`gershgorin_scaling`): a mode coupled less is coupled by round-off only
+SCALING_FLOOR = 1e-8
 
 
 # ------------------------------------------------------------- modes, once
@@ -234,10 +237,18 @@ def gershgorin_scaling(A):
     ``A_ji ~ e_j e_i a_ji``, every term of row j scales with ``e_j^2``: a mode
     the deck barely moves gets a radius of the order of its own aerodynamic
     term rather than ``e_j`` times the sum over the deck modes.  Any positive
-    ``s`` gives a valid bound; this one only makes it sharp."""
+    ``s`` gives a valid bound; this one only makes it sharp.
+
+    ``e_i`` is at least :data:`SCALING_FLOOR` times the largest: a mode the
+    deck does not move (a lateral mode under derivatives without lateral
+    terms, a cable mode) is coupled by round-off, which does not scale like
+    ``e_j e_i``; with ``s_i = 1 / e_i`` at round-off level its terms
+    ``|A_ji| s_i / s_j`` in the other rows would be of order ``e_j`` and
+    would change with every eigen-solve (multispan 2k: a deck mode set aside
+    or not by the round-off of two lateral modes)."""
     a = np.abs(A)
     e = np.maximum(a.max(axis=(0, 2)), a.max(axis=(0, 1)))
-    e = np.maximum(e, 1e-15 * max(float(e.max(initial=0.0)), 1e-300))
+    e = np.maximum(e, SCALING_FLOOR * max(float(e.max(initial=0.0)), 1e-300))
     return 1.0 / e
 
 
