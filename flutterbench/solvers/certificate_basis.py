@@ -246,7 +246,11 @@ def gershgorin_scaling(A):
     ``|A_ji| s_i / s_j`` in the other rows would be of order ``e_j`` and
     would change with every eigen-solve (multispan 2k: a deck mode set aside
     or not by the round-off of two lateral modes)."""
-    a = np.abs(A)
+    return _weights(np.abs(A))
+
+
+def _weights(a):
+    """:func:`gershgorin_scaling` of ``a = |A|``."""
     e = np.maximum(a.max(axis=(0, 2)), a.max(axis=(0, 1)))
     e = np.maximum(e, SCALING_FLOOR * max(float(e.max(initial=0.0)), 1e-300))
     return 1.0 / e
@@ -255,7 +259,7 @@ def gershgorin_scaling(A):
 def scaled_row_sums(a, s):
     """``sum_{i != j} a_ji s_i / s_j`` for every row j; ``a`` shape (n, m, m)."""
     diag = np.arange(a.shape[1])
-    return ((a * s[None, None, :]).sum(axis=2) - a[:, diag, diag] * s[None, :]) / s[None, :]
+    return (a @ s - a[:, diag, diag] * s[None, :]) / s[None, :]
 
 
 def excluded(model, K_grid, top):
@@ -286,8 +290,10 @@ def excluded(model, K_grid, top):
     Ks, Cs = model.aero_at(K)
     A = Ks + 1j * Cs
     diag = np.arange(m)
-    s = gershgorin_scaling(A)
-    R = _neighbour_max(scaled_row_sums(np.abs(A), s))                     # (n, m)
+    aA = np.abs(A)
+    s = _weights(aA)
+    R = _neighbour_max(scaled_row_sums(aA, s))                            # (n, m)
+    del aA
     kk = _neighbour_max(np.abs(Ks[:, diag, diag]))
     aa = _neighbour_max(np.abs(Cs[:, diag, diag]))
     beta = float(model.beta) if model.modified else 0.0
