@@ -8,7 +8,11 @@ the modes are computed in one shift-invert solve, not in growing batches.
 When the problem's own modes are the lowest ``n`` of the model (checked by
 the same count), only the modes between them and the cut-off are computed
 (shift at the middle of that interval: the ``k`` nearest eigenvalues of an
-interval that holds exactly ``k`` are the interval's).
+interval that holds exactly ``k`` are the interval's).  A lumped mass matrix
+is solved on its DOFs with mass and the shapes recovered by one block solve
+(:func:`~flutterbench.structure.modes.shift_invert_modes`: humen x4's 91
+modes 1.3x to 1.4x faster than :func:`~flutterbench.structure.natural_modes`,
+residuals 400 times smaller).
 
 **Modes set aside.**  The self-excited forces act on the deck only, so a
 mode that barely moves the deck (a cable or hanger mode) is barely coupled.
@@ -67,7 +71,8 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..band import available_modes, truncate
-from ..structure import AssembledSystem, Modes, natural_modes
+from ..structure import AssembledSystem, Modes
+from ..structure.modes import shift_invert_modes
 from ..structure.imported import MatrixSystem
 
 log = logging.getLogger(__name__)
@@ -79,6 +84,9 @@ ALLOWANCE = 0.25
 SCREEN = 0.05
 #: relative gap to a known frequency within which a count is not trusted
 COUNT_GAP = 1e-9
+#: smallest weight e_i of the scaled Gershgorin bound, relative to the largest
+#: (:func:`gershgorin_scaling`): a mode coupled less is coupled by round-off only
+SCALING_FLOOR = 1e-8
 
 
 # ------------------------------------------------------------- modes, once
@@ -157,7 +165,7 @@ def enlarged_modes(problem, f_cut: float, at_least: int):
             # two more than the count: a count too low shows as more modes inside
             lo, hi = own.omega[-1] ** 2 * (1 + COUNT_GAP) ** 2, (2 * np.pi * f_cut) ** 2
             k = n - have
-            extra = natural_modes(system, k + 2, sigma=0.5 * (lo + hi))
+            extra = shift_invert_modes(system, k + 2, sigma=0.5 * (lo + hi))
             w2 = extra.omega ** 2
             inside = (w2 > lo) & (w2 <= hi * (1 + 1e-12))
             if np.count_nonzero(inside) == k:
@@ -165,7 +173,7 @@ def enlarged_modes(problem, f_cut: float, at_least: int):
                 how = f"one solve of {k} modes"
         if modes is None and n == total and n <= room:
             # one more than the count: the next mode must be beyond the cut-off
-            modes = natural_modes(system, n + 1)
+            modes = shift_invert_modes(system, n + 1)
             how = f"one solve of {n} modes"
             f = modes.frequencies
             if f[n - 1] > f_cut * (1 + 1e-9) or f[n] <= f_cut * (1 - 1e-9):
@@ -173,7 +181,7 @@ def enlarged_modes(problem, f_cut: float, at_least: int):
             else:
                 modes = truncate(modes, n)
         elif modes is None and n <= room + 2:
-            modes, how = natural_modes(system, n), f"one solve of {n} modes"
+            modes, how = shift_invert_modes(system, n), f"one solve of {n} modes"
     if modes is None:
         modes, how = problem.extended_modes(f_cut, at_least), "growing batches"
     problem._cache[key] = modes
@@ -229,17 +237,29 @@ def gershgorin_scaling(A):
     ``A_ji ~ e_j e_i a_ji``, every term of row j scales with ``e_j^2``: a mode
     the deck barely moves gets a radius of the order of its own aerodynamic
     term rather than ``e_j`` times the sum over the deck modes.  Any positive
-    ``s`` gives a valid bound; this one only makes it sharp."""
-    a = np.abs(A)
+    ``s`` gives a valid bound; this one only makes it sharp.
+
+    ``e_i`` is at least :data:`SCALING_FLOOR` times the largest: a mode the
+    deck does not move (a lateral mode under derivatives without lateral
+    terms, a cable mode) is coupled by round-off, which does not scale like
+    ``e_j e_i``; with ``s_i = 1 / e_i`` at round-off level its terms
+    ``|A_ji| s_i / s_j`` in the other rows would be of order ``e_j`` and
+    would change with every eigen-solve (multispan 2k: a deck mode set aside
+    or not by the round-off of two lateral modes)."""
+    return _weights(np.abs(A))
+
+
+def _weights(a):
+    """:func:`gershgorin_scaling` of ``a = |A|``."""
     e = np.maximum(a.max(axis=(0, 2)), a.max(axis=(0, 1)))
-    e = np.maximum(e, 1e-15 * max(float(e.max(initial=0.0)), 1e-300))
+    e = np.maximum(e, SCALING_FLOOR * max(float(e.max(initial=0.0)), 1e-300))
     return 1.0 / e
 
 
 def scaled_row_sums(a, s):
     """``sum_{i != j} a_ji s_i / s_j`` for every row j; ``a`` shape (n, m, m)."""
     diag = np.arange(a.shape[1])
-    return ((a * s[None, None, :]).sum(axis=2) - a[:, diag, diag] * s[None, :]) / s[None, :]
+    return (a @ s - a[:, diag, diag] * s[None, :]) / s[None, :]
 
 
 def excluded(model, K_grid, top):
@@ -270,8 +290,10 @@ def excluded(model, K_grid, top):
     Ks, Cs = model.aero_at(K)
     A = Ks + 1j * Cs
     diag = np.arange(m)
-    s = gershgorin_scaling(A)
-    R = _neighbour_max(scaled_row_sums(np.abs(A), s))                     # (n, m)
+    aA = np.abs(A)
+    s = _weights(aA)
+    R = _neighbour_max(scaled_row_sums(aA, s))                            # (n, m)
+    del aA
     kk = _neighbour_max(np.abs(Ks[:, diag, diag]))
     aa = _neighbour_max(np.abs(Cs[:, diag, diag]))
     beta = float(model.beta) if model.modified else 0.0
@@ -369,75 +391,102 @@ def kept_violations(model, A, K_grid, part, kept_model, branches, top):
         Largest ``eps_2 ||P_AA^-1||_F`` over the points checked (below 1/2:
         none violated).
     """
-    kept, aside = np.asarray(part.kept), np.asarray(part.aside)
+    kept, aside = np.asarray(part.kept, int), np.asarray(part.aside, int)
     if len(aside) == 0:
         return [], 0.0
     K_grid = np.asarray(K_grid, float)
-    index = {float(k): g for g, k in enumerate(K_grid)}
-    pairs = {}
+    g, wc = kept_points(model.width, K_grid, branches, top)
+    if len(g) == 0:
+        return [], 0.0
+    beta = float(model.beta)
+    mod = bool(model.modified) and beta != 0.0
+    # the set-aside block's coupling at the grid points that hold a kept point, (k, b) each
+    grid, at = np.unique(g, return_inverse=True)
+    ABB = A[np.ix_(grid, aside, aside)]                              # (k, b, b)
+    ajj = ABB.diagonal(axis1=1, axis2=2)                             # complex diagonal
+    aBB = np.abs(ABB)
+    rB_g = aBB.sum(axis=2) - aBB.diagonal(axis1=1, axis2=2)
+    nrm_jA_g = np.linalg.norm(A[np.ix_(grid, aside, kept)], axis=2)
+    nrm_Aj_g = np.linalg.norm(A[np.ix_(grid, kept, aside)], axis=1)
+    # every kept point at once, (p, b)
+    w = wc.real[:, None]                                             # (p, 1)
+    f = w**2 * (1 + beta * w if mod else 1.0)                        # coupling scale (p, 1)
+    rB, nrm_jA, nrm_Aj, ajj = f * rB_g[at], f * nrm_jA_g[at], f * nrm_Aj_g[at], ajj[at]
+    mB, kB = np.diag(model.Mg)[aside], np.diag(model.Kg)[aside]
+    pjj = (kB + 1j * w * (model.alpha * mB + beta * kB)
+           - w**2 * (mB + ajj) - (1j * beta * w**3 * ajj.real if mod else 0.0))
+    apjj = np.abs(pjj)
+    mu = apjj - rB
+    bad_mu = np.any(mu <= 0, axis=1)
+    rho = np.max(nrm_jA / np.where(mu > 0, mu, np.inf), axis=1, keepdims=True)
+    terms = nrm_Aj * (nrm_jA + rB * rho) / apjj                      # (p, b)
+    eps2 = terms.sum(axis=1)
+    # sigma_min of P_AA(w) is about 2 |w| |Im w_A| (first order): where eps_2 is
+    # below SCREEN of that, the point passes without the inverse below
+    smin = np.full(len(w), np.inf)
+    need = bad_mu | (eps2 >= SCREEN * 2 * np.abs(wc) * np.abs(wc.imag))
+    if need.any():
+        smin[need] = kept_sigma_lower(kept_model, K_grid, g[need], w[need, 0])
+    viol = bad_mu | (eps2 >= 0.5 * smin)
+    ok = ~bad_mu & need
+    ratio = float(np.max(eps2[ok] / np.maximum(smin[ok], 1e-300))) if ok.any() else 0.0
+    blame = {}
+    for r in np.flatnonzero(viol):
+        # the largest shares, until what is left is below half the margin
+        order = np.argsort(-terms[r])
+        left = eps2[r] - np.cumsum(terms[r][order])
+        n = int(np.searchsorted(-left, -0.25 * smin[r])) + 1
+        for j in set(aside[order[:n]]) | set(aside[mu[r] <= 0]):
+            blame[int(j)] = max(blame.get(int(j), 0.0),
+                                float(terms[r][aside == j][0] / max(eps2[r], 1e-300)))
+    if bad_mu.any():
+        ratio = np.inf
+    return sorted(blame.items(), key=lambda t: -t[1]), ratio
+
+
+def kept_points(width, K_grid, branches, top):
+    """The kept branches' points that :func:`kept_violations` checks: on the
+    grid, ``Re w > 0``, speed ``width Re w / K`` up to ``top`` (m/s), not at
+    either end of a grid interval where the branch's ``Im w`` changes sign.
+
+    Returns
+    -------
+    g : int ndarray, shape (p,)
+        Their grid points (0-based in ``K_grid``).
+    w : complex ndarray, shape (p,)
+        Their eigenvalues, rad/s.
+    """
+    order = np.argsort(K_grid, kind="stable")
+    Ks = K_grid[order]
+    gs, ws = [], []
     for br in branches:
-        im = br.w.imag
+        K, wb = np.asarray(br.K, float), np.asarray(br.w, complex)
+        at = np.clip(np.searchsorted(Ks, K), 0, len(Ks) - 1)
+        on = Ks[at] == K
+        im = wb.imag
         near_cross = np.zeros(len(im), bool)
         s = np.flatnonzero(np.sign(im[:-1]) != np.sign(im[1:]))
         near_cross[s] = near_cross[s + 1] = True
-        for t, (Kt, wt) in enumerate(zip(br.K, br.w)):
-            g = index.get(float(Kt))
-            if g is None or near_cross[t] or not wt.real > 0:
-                continue
-            if model.width * wt.real / Kt > top:
-                continue
-            pairs.setdefault(g, []).append(complex(wt))
-    beta = float(model.beta)
-    mod = bool(model.modified) and beta != 0.0
-    dB = np.diag(model.Mg)[aside], np.diag(model.Kg)[aside]
-    blame, ratio = {}, 0.0
-    for g, ws in pairs.items():
-        wc = np.asarray(ws)
-        w = wc.real[:, None]                                         # (p, 1)
-        Ag = A[g]
-        f = w**2 * (1 + beta * w if mod else 1.0)                    # coupling scale (p, 1)
-        ABB = np.abs(Ag[np.ix_(aside, aside)])
-        rB = f * (ABB.sum(axis=1) - np.diag(ABB))[None, :]           # (p, b)
-        nrm_jA = f * np.linalg.norm(Ag[np.ix_(aside, kept)], axis=1)[None, :]
-        nrm_Aj = f * np.linalg.norm(Ag[np.ix_(kept, aside)], axis=0)[None, :]
-        ajj = Ag[aside, aside]
-        ks_jj = ajj.real
-        pjj = (dB[1] + 1j * w * (model.alpha * dB[0] + beta * dB[1])
-               - w**2 * (dB[0] + ajj) - (1j * beta * w**3 * ks_jj if mod else 0.0))
-        apjj = np.abs(pjj)
-        mu = apjj - rB
-        bad_mu = np.any(mu <= 0, axis=1)
-        rho = np.max(nrm_jA / np.where(mu > 0, mu, np.inf), axis=1, keepdims=True)
-        terms = nrm_Aj * (nrm_jA + rB * rho) / apjj                  # (p, b)
-        eps2 = terms.sum(axis=1)
-        # sigma_min of P_AA(w) is about 2 |w| |Im w_A| (first order): where eps_2 is
-        # below SCREEN of that, the point passes without the inverse below
-        smin = np.full(len(w), np.inf)
-        need = bad_mu | (eps2 >= SCREEN * 2 * np.abs(wc) * np.abs(wc.imag))
-        if need.any():
-            C = kept_model.coefficients(float(K_grid[g]))
-            wn = w[need, 0]
-            P = sum((wn ** p)[:, None, None] * np.asarray(Cp)[None] for p, Cp in enumerate(C))
-            # a lower bound of sigma_min: 1 / ||P^-1||_F (one batched inverse, no SVD)
-            try:
-                smin[need] = 1.0 / np.linalg.norm(np.linalg.inv(P), axis=(1, 2))
-            except np.linalg.LinAlgError:
-                smin[need] = [1.0 / np.linalg.norm(np.linalg.pinv(Pk)) for Pk in P]
-        viol = bad_mu | (eps2 >= 0.5 * smin)
-        ok = ~bad_mu & need
-        if ok.any():
-            ratio = max(ratio, float(np.max(eps2[ok] / np.maximum(smin[ok], 1e-300))))
-        for r in np.flatnonzero(viol):
-            # the largest shares, until what is left is below half the margin
-            order = np.argsort(-terms[r])
-            left = eps2[r] - np.cumsum(terms[r][order])
-            n = int(np.searchsorted(-left, -0.25 * smin[r])) + 1
-            for j in set(aside[order[:n]]) | set(aside[mu[r] <= 0]):
-                blame[int(j)] = max(blame.get(int(j), 0.0),
-                                    float(terms[r][aside == j][0] / max(eps2[r], 1e-300)))
-        if bad_mu.any():
-            ratio = np.inf
-    return sorted(blame.items(), key=lambda t: -t[1]), ratio
+        with np.errstate(divide="ignore", invalid="ignore"):
+            keep = on & ~near_cross & (wb.real > 0) & ~(width * wb.real / K > top)
+        gs.append(order[at[keep]])
+        ws.append(wb[keep])
+    return (np.concatenate(gs) if gs else np.zeros(0, int),
+            np.concatenate(ws) if ws else np.zeros(0, complex))
+
+
+def kept_sigma_lower(kept_model, K_grid, g, w):
+    """``1 / ||P_AA(w)^-1||_F``, a lower bound of ``sigma_min(P_AA(w))``, at
+    points ``(K_grid[g], w)`` (w real, shape (p,)): one batched inverse, no SVD."""
+    grid, at = np.unique(g, return_inverse=True)
+    C = kept_model.coefficients(K_grid[grid])
+    P = sum((w ** p)[:, None, None] * (np.asarray(Cp)[at] if np.ndim(Cp) == 3 else
+                                       np.asarray(Cp)[None])
+            for p, Cp in enumerate(C))
+    try:
+        return 1.0 / np.linalg.norm(np.linalg.inv(P), axis=(1, 2))
+    except np.linalg.LinAlgError:
+        return np.array([1.0 / np.linalg.norm(np.linalg.pinv(Pk)) for Pk in P])
 
 
 def submodel(model, indices):
