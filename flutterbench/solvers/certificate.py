@@ -40,6 +40,7 @@ from .certificate_basis import (SetAside, enlarged_modes, kept_violations, parti
                                 set_aside, submodel)
 from .certificate_blocks import block_violations, coupling_blocks
 from .certificate_eigs import values_first
+from .frequency.branches import stable_start
 from .frequency.ksearch import (Branch, branch_dip_onset, branch_onset_state, k_grid,
                                ksearch_onsets, track_branches)
 from .frequency.modal import ModalBasis
@@ -304,9 +305,17 @@ def _search_basis(problem, top, modes):
     speeds = [0.0, top]
     # eigenvalues first, vectors by inverse iteration (:mod:`.certificate_eigs`)
     full = values_first(ModalBasis(problem, natural=modes).generalized_model())
-    K = k_grid(full, speeds, N_K)
+    K = k_grid(full, speeds, N_K, stable=False)
     part, A = set_aside(full, modes, K, top)
     part = prescreen(problem, modes, full, A, K, part, top)
+    # the stable start on the kept modes' branches (the set-aside ones cannot
+    # reach the real axis on the grid); a grid extended for them is re-partitioned
+    K_start = stable_start(submodel(full, part.kept) if part.aside else full, K,
+                           range(len(part.kept)))
+    if len(K_start) != len(K):
+        K = K_start
+        part, A = set_aside(full, modes, K, top)
+        part = prescreen(problem, modes, full, A, K, part, top)
     memo = {}          # blocks tracked in one round, unchanged in the next, are not again
     for _ in range(ROUNDS):
         if not part.aside:

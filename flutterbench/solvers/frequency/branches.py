@@ -71,9 +71,11 @@ class Branch:
         return width * self.w.real / self.K
 
 
-def k_grid(model: GeneralizedModel, wind_speeds, n=300):
+def k_grid(model: GeneralizedModel, wind_speeds, n=300, stable=True):
     """Descending K grid covering the speeds for every branch, extended
-    upwards where a branch would start growing (:func:`stable_start`)."""
+    upwards where a branch would start growing (:func:`stable_start`; not
+    with ``stable=False``, for a caller that checks the start on fewer
+    branches itself)."""
     U = np.asarray(wind_speeds, float)
     Upos = U[U > 0]
     w_nat = np.sqrt(np.diag(model.Kg) / np.diag(model.Mg))
@@ -81,7 +83,8 @@ def k_grid(model: GeneralizedModel, wind_speeds, n=300):
     U_hi = U.max()
     K_hi = 1.5 * model.width * w_nat.max() / min(U_lo, 0.02 * U_hi)
     K_lo = 0.2 * model.width * w_nat.min() / U_hi
-    return stable_start(model, np.geomspace(K_hi, K_lo, n), range(model.Mg.shape[0]))
+    K = np.geomspace(K_hi, K_lo, n)
+    return stable_start(model, K, range(model.Mg.shape[0])) if stable else K
 
 
 def _start_picks(model, w0, Q0, start_modes):
