@@ -1,0 +1,209 @@
+"""The IABSE TG3.1 benchmark, step 2a: flutter and buffeting of the full Great Belt
+East suspension bridge (12 natural modes at the 71 girder nodes, BB3 flutter
+derivatives, von Karman turbulence, Davenport coherence and admittance) against
+the published values.
+
+Source of every input and of the published values: wawi (K. A. Kvale, MIT licence),
+github.com/knutankv/wawi at commit 395f0fd8e2196194a5fa56490890e93446e9a65d,
+``tests/test_IABSE_step2a.py`` and ``tests/models/model_2a/``; the model is
+``examples/iabse_step2a/`` (its README.md: how the table was made, every sign).
+wawi's test quotes, as "reference value from paper" (the IABSE report):
+
+- the flutter speed 69.8 m/s (``test_flutter``, rel_tol 0.01);
+- mode 9's (the first symmetric torsion, 0.278 Hz) in-wind frequency and damping
+  ratio at 15, 30, 45, 60, 68 m/s (``test_in_wind_frequencies_and_damping``,
+  rel_tol 0.1, 0.15 at 68 m/s);
+- the RMS of the lateral, vertical and torsional (x B/2) response at midspan
+  (node 36) and quarter span (node 26) at 15-60 m/s (``test_RMS_response``,
+  rel_tol 0.15, 0.20 for the quarter-span torsion).
+
+Its PSD values at 45 m/s (``test_RS_spectra``) are not compared: its seven and
+thirteen values are listed against a fourteen-frequency axis without saying which
+frequency each belongs to.
+
+The benchmark's damping is 0.3 % in every mode; flutterbench's is Rayleigh, fitted
+on modes 1 and 9 (the first lateral and torsional modes exact, the others 0.22-0.39 %).
+"""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import flutterbench as fb
+from flutterbench.cases import build_problem, get_case, require_wind_tables
+from flutterbench.wind import quasi_steady_derivatives
+
+HERE = Path(__file__).resolve().parent.parent / "examples" / "iabse_step2a"
+CASE = HERE / "case.toml"
+DAMPING = {"damping_fit": "two-mode", "damping_modes": [1, 9]}
+RMS_SPEEDS = [15.0, 30.0, 45.0, 60.0]
+HALF_B = 31.0 / 2
+MIDSPAN, QUARTER = 36, 26
+#: the 12 modes stop at 0.40 Hz, below the certificate's 4 x f_T1: "not certified", warned
+pytestmark = pytest.mark.filterwarnings("ignore:multimode. certificate not certified:RuntimeWarning")
+
+QUOTED_FLUTTER = 69.8        # m/s, test_flutter, rel_tol 0.01
+#: wawi's flutter speed on the same model with its test's signs, run here
+#: (itflutter_cont_naive, dV = 5 m/s, its default tolerances), m/s
+WAWI_FLUTTER = 69.8549
+# test_in_wind_frequencies_and_damping: U -> (f9 Hz, zeta9, rel_tol)
+QUOTED_MODE9 = {15.0: (0.274, 0.008, 0.1), 30.0: (0.267, 0.014, 0.1),
+                45.0: (0.254, 0.019, 0.1), 60.0: (0.234, 0.015, 0.1),
+                68.0: (0.220, 0.004, 0.15)}
+#: wawi's own mode 9 (run_eig, freq_kind=True) on the same model, run here
+WAWI_MODE9 = {15.0: (0.2742, 0.00815), 30.0: (0.2671, 0.01345), 45.0: (0.2548, 0.01919),
+              60.0: (0.2347, 0.01576), 68.0: (0.2210, 0.00460)}
+
+# test_RMS_response: (lateral, vertical, torsion x B/2) at midspan, then quarter span (m)
+PUBLISHED_RMS = {15.0: (0.019, 0.058, 0.009, 0.015, 0.078, 0.006),
+                 30.0: (0.128, 0.238, 0.051, 0.091, 0.296, 0.035),
+                 45.0: (0.316, 0.508, 0.150, 0.225, 0.563, 0.103),
+                 60.0: (0.557, 0.879, 0.417, 0.413, 0.880, 0.273)}
+#: wawi's tolerances: 15 %, the quarter-span torsion 20 %
+PUBLISHED_RTOL = np.array([0.15, 0.15, 0.15, 0.15, 0.15, 0.20])
+#: wawi run here on the same model (its test_RMS_response with the Davenport admittance
+#: assigned to the attribute wawi reads, AeroSection.admittance: the test's
+#: ``Admittance`` is ignored, i.e. unity admittance); 3000 frequencies, 0.0001-4 rad/s
+WAWI_RMS = {15.0: (0.0222, 0.0616, 0.0100, 0.0168, 0.0826, 0.0072),
+            30.0: (0.1203, 0.2481, 0.0546, 0.0893, 0.3054, 0.0396),
+            45.0: (0.3035, 0.5083, 0.1539, 0.2248, 0.5906, 0.1116),
+            60.0: (0.5470, 0.8933, 0.4209, 0.4156, 0.9434, 0.2852)}
+#: wawi's element matrices are consistent (its el_mat_generic), flutterbench's station
+#: forces lumped on the same 71 nodes; wawi's load spectra are computed at 50 frequencies
+#: and interpolated; its RMS printed to 4 decimals (0.00005 is 0.7 % of 0.0072)
+WAWI_RTOL = 0.02
+#: the one published value outside wawi's tolerance for both codes: the midspan lateral
+#: RMS at 15 m/s (ours and wawi's 17 % above 0.019): held against wawi's only
+KNOWN_APART = {(15.0, 0)}
+
+
+@pytest.fixture(scope="module")
+def buffeting():
+    return fb.buffet(CASE, wind_speeds=RMS_SPEEDS + [75.0], **DAMPING)
+
+
+@pytest.fixture(scope="module")
+def flutter():
+    return fb.solve(CASE, "multimode", wind_speeds=[15.0, 30.0, 45.0, 60.0, 68.0, 72.0],
+                    **DAMPING)
+
+
+def _rms(ds, U):
+    out = []
+    for st in (MIDSPAN, QUARTER):
+        r = ds.rms_displacement.sel(wind_speed=U, station=st)
+        out += list(r.sel(component=["lateral", "vertical", "torsional"]).values
+                    * np.array([1.0, 1.0, HALF_B]))
+    return np.array(out)
+
+
+def _mode9(ds, U):
+    return (float(ds.frequency.sel(wind_speed=U, mode=9)),
+            float(ds.damping_ratio.sel(wind_speed=U, mode=9)))
+
+
+def test_flutter_speed_against_the_published_and_wawi(flutter, buffeting):
+    ucr = float(flutter.critical_wind_speed)
+    assert int(flutter.critical_mode) == 9
+    assert ucr == pytest.approx(QUOTED_FLUTTER, rel=0.01)
+    assert ucr == pytest.approx(WAWI_FLUTTER, rel=1e-3)
+    # the buffeting call's own flutter search on the same basis, and the speed above it
+    assert float(buffeting.flutter_wind_speed) == pytest.approx(ucr, rel=1e-6)
+    above = buffeting.sel(wind_speed=75.0)
+    assert not bool(above.stable) and np.isnan(above.rms_displacement).all()
+
+
+def test_full_order_needs_the_matrices():
+    """A modal case has no K and M: full-order is refused, not approximated."""
+    with pytest.raises(ValueError, match="stiffness and mass matrices"):
+        fb.solve(CASE, "full-order", wind_speeds=[60.0])
+
+
+@pytest.mark.parametrize("U", sorted(QUOTED_MODE9))
+def test_mode9_in_wind_against_the_published(flutter, U):
+    f, zeta, rtol = QUOTED_MODE9[U]
+    got_f, got_zeta = _mode9(flutter, U)
+    assert got_f == pytest.approx(f, rel=rtol)
+    assert got_zeta == pytest.approx(zeta, rel=rtol)
+
+
+@pytest.mark.parametrize("U", sorted(WAWI_MODE9))
+def test_mode9_in_wind_against_wawi(flutter, U):
+    """wawi's values printed to 4 digits; the damping ratio to 3e-4 (the Rayleigh fit's
+    0.3 % of mode 9 is exact, but the lateral parts of mode 9 see other ratios)."""
+    f, zeta = WAWI_MODE9[U]
+    got_f, got_zeta = _mode9(flutter, U)
+    assert got_f == pytest.approx(f, abs=1.5e-4)
+    assert got_zeta == pytest.approx(zeta, abs=3e-4)
+
+
+@pytest.mark.parametrize("U", RMS_SPEEDS)
+def test_rms_against_the_published_benchmark(buffeting, U):
+    got, want = _rms(buffeting, U), np.array(PUBLISHED_RMS[U])
+    for j in range(6):
+        if (U, j) in KNOWN_APART:
+            assert got[j] / want[j] - 1 > PUBLISHED_RTOL[j]   # recorded, not hidden
+            continue
+        assert got[j] == pytest.approx(want[j], rel=PUBLISHED_RTOL[j]), (j, got, want)
+    assert bool(buffeting.grid_converged.sel(wind_speed=U))
+
+
+@pytest.mark.parametrize("U", RMS_SPEEDS)
+def test_rms_against_wawi(buffeting, U):
+    np.testing.assert_allclose(_rms(buffeting, U), WAWI_RMS[U], rtol=WAWI_RTOL)
+
+
+def test_table_against_the_quasi_steady_limit_of_the_static_coefficients():
+    """The derivative table and [static] in the same axes: the terms the BB3 set builds
+    from the static coefficients (P1, P3, P5, H5, A5) equal flutterbench's quasi-steady
+    ones at the top measured U/(fB) = 17, and the measured H1, H3, A1, A3 have their
+    signs and are within 15 %.  A sign left unflipped in either file fails here."""
+    case = get_case(CASE)
+    static, _ = require_wind_tables(case)
+    table = build_problem(case).aero.derivatives.as_dict(np.array(2 * np.pi / 17))
+    qs = quasi_steady_derivatives(static, 31.0).as_dict(np.array(2 * np.pi / 17))
+    for name in ("P1", "P3", "P5", "H5", "A5"):
+        assert float(table[name]) == pytest.approx(float(qs[name]), rel=2e-3), name
+    for name in ("H1", "H3", "A1", "A3"):
+        assert float(table[name]) == pytest.approx(float(qs[name]), rel=0.15), name
+
+
+def _variant(where, negate=(), replace=None):
+    """The case copied to ``where`` with some table columns negated and some lines of
+    the case file replaced (``{old: new}``)."""
+    where.mkdir()
+    lines = (HERE / "bb3_derivatives.csv").read_text().splitlines()
+    head = next(k for k, line in enumerate(lines) if line.startswith("U/fB"))
+    names = lines[head].split(",")
+    cols = [names.index(n) for n in negate]
+    for k in range(head + 1, len(lines)):
+        v = lines[k].split(",")
+        for c in cols:
+            v[c] = repr(-float(v[c]))
+        lines[k] = ",".join(v)
+    (where / "bb3_derivatives.csv").write_text("\n".join(lines) + "\n")
+    text = CASE.read_text()
+    for old, new in (replace or {}).items():
+        assert old in text
+        text = text.replace(old, new)
+    for f in ("modes.csv", "shapes.csv", "stations.csv"):
+        (where / f).write_text((HERE / f).read_text())
+    (where / "case.toml").write_text(text)
+    return where / "case.toml"
+
+
+def test_planted_errors_are_caught(tmp_path):
+    """(1) the pickle's signs left as they are (the pitch-coupled A1, A4, A5, A6, H2, H3,
+    P2, P3 not negated): mode 9's damping falls out of the published tolerance (its
+    lateral parts couple to the pitch through P2, P3, A5, A6); (2) the Davenport
+    admittance dropped (unity): the RMS leaves the published tolerance."""
+    raw = _variant(tmp_path / "raw", negate=("A1", "A4", "A5", "A6", "H2", "H3", "P2", "P3"))
+    ds = fb.solve(raw, "multimode", wind_speeds=[45.0, 60.0], **DAMPING)
+    misses = [abs(_mode9(ds, U)[1] / QUOTED_MODE9[U][1] - 1) > QUOTED_MODE9[U][2]
+              for U in (45.0, 60.0)]
+    assert all(misses)
+    unity = _variant(tmp_path / "unity",
+                     replace={'admittance = "davenport"': 'admittance = "unity"'})
+    ds = fb.buffet(unity, wind_speeds=[45.0], **DAMPING)
+    rel = _rms(ds, 45.0) / np.array(PUBLISHED_RMS[45.0]) - 1
+    assert np.any(np.abs(rel) > PUBLISHED_RTOL)
