@@ -17,9 +17,9 @@ wawi's test quotes, as "reference value from paper" (the IABSE report):
   (node 36) and quarter span (node 26) at 15-60 m/s (``test_RMS_response``,
   rel_tol 0.15, 0.20 for the quarter-span torsion).
 
-Its PSD values at 45 m/s (``test_RS_spectra``) are not compared: its seven and
-thirteen values are listed against a fourteen-frequency axis without saying which
-frequency each belongs to.
+- the one-sided PSD of the vertical and torsional (x (B/2)^2) response at midspan
+  and quarter span at 45 m/s (``test_RS_spectra``: 7, 13, 7 and 14 values, the
+  first ones of its 14-frequency axis; rtol 0.1, 0.2, 0.1, 0.35).
 
 The benchmark's damping is 0.3 % in every mode; flutterbench's is Rayleigh, fitted
 on modes 1 and 9 (the first lateral and torsional modes exact, the others 0.22-0.39 %).
@@ -31,6 +31,8 @@ import pytest
 
 import flutterbench as fb
 from flutterbench.cases import build_problem, get_case, require_wind_tables
+from flutterbench.response import ModalOperator, StationLoads
+from flutterbench.solvers.frequency.modal import ModalBasis
 from flutterbench.wind import quasi_steady_derivatives
 
 HERE = Path(__file__).resolve().parent.parent / "examples" / "iabse_step2a"
@@ -166,6 +168,38 @@ def test_table_against_the_quasi_steady_limit_of_the_static_coefficients():
         assert float(table[name]) == pytest.approx(float(qs[name]), rel=2e-3), name
     for name in ("H1", "H3", "A1", "A3"):
         assert float(table[name]) == pytest.approx(float(qs[name]), rel=0.15), name
+
+
+# test_RS_spectra, 45 m/s: frequencies (Hz) and one-sided PSD per Hz (m^2/Hz)
+SPECTRUM_F = np.array([0.086, 0.1, 0.123, 0.142, 0.151, 0.179, 0.2, 0.236, 0.247, 0.262,
+                       0.278, 0.283, 0.3, 0.379])
+PUBLISHED_PSD = {  # (station, component): (values at the first len() frequencies, rtol)
+    (MIDSPAN, "vertical"): ([2.5816, 3.9291, 1.2792, 0.83683, 0.36548, 0.061153, 0.025616], 0.1),
+    (MIDSPAN, "torsional"): ([9.7440e-03, 4.1529e-03, 1.1582e-02, 1.2131e-02, 1.2402e-02,
+                              1.4801e-02, 2.0026e-02, 9.3995e-02, 3.5115e-01, 2.9514e-01,
+                              3.1238e-02, 2.0048e-02, 6.3728e-03], 0.2),
+    (QUARTER, "vertical"): ([5.7483, 2.3605, 0.70894, 0.49097, 0.21767, 0.039699, 0.017792], 0.1),
+    (QUARTER, "torsional"): ([4.0150e-03, 3.5677e-03, 4.8657e-03, 5.4711e-03, 5.5522e-03,
+                              6.1715e-03, 7.8843e-03, 3.2631e-02, 1.1894e-01, 1.0044e-01,
+                              1.1859e-02, 8.1749e-03, 3.9972e-03, 1.5413e-02], 0.35)}
+
+
+def test_response_spectra_at_45_m_s_against_the_published():
+    """The PSD at exactly the published frequencies, from the response layer's pieces
+    (station k of the file is row block k of T: h, p, alpha)."""
+    case = get_case(CASE)
+    problem = build_problem(case, **DAMPING)
+    basis = ModalBasis(problem, None)
+    static, wind = require_wind_tables(case)
+    loads = StationLoads(problem.stations, static, wind, problem.air_density, problem.width)
+    TPhi = np.asarray(problem.stations.T @ basis.Phi)
+    H = np.linalg.inv(ModalOperator(basis).dynamic_stiffness(45.0, 2 * np.pi * SPECTRUM_F))
+    Sqq = H @ loads.modal_spectra(45.0, SPECTRUM_F, TPhi) @ np.conj(np.swapaxes(H, 1, 2))
+    S = ((TPhi[None] @ Sqq) * TPhi[None]).sum(-1).real
+    for (station, comp), (want, rtol) in PUBLISHED_PSD.items():
+        row = 3 * (station - 1) + (0 if comp == "vertical" else 2)
+        got = S[:len(want), row] * (1.0 if comp == "vertical" else HALF_B**2)
+        np.testing.assert_allclose(got, want, rtol=rtol, err_msg=f"{comp} PSD at {station}")
 
 
 def _variant(where, negate=(), replace=None):
