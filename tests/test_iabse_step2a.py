@@ -66,13 +66,13 @@ PUBLISHED_RTOL = np.array([0.15, 0.15, 0.15, 0.15, 0.15, 0.20])
 #: wawi run here on the same model (its test_RMS_response with the Davenport admittance
 #: assigned to the attribute wawi reads, AeroSection.admittance: the test's
 #: ``Admittance`` is ignored, i.e. unity admittance); 3000 frequencies, 0.0001-4 rad/s
-WAWI_RMS = {15.0: (0.0222, 0.0616, 0.0100, 0.0168, 0.0826, 0.0072),
-            30.0: (0.1203, 0.2481, 0.0546, 0.0893, 0.3054, 0.0396),
-            45.0: (0.3035, 0.5083, 0.1539, 0.2248, 0.5906, 0.1116),
-            60.0: (0.5470, 0.8933, 0.4209, 0.4156, 0.9434, 0.2852)}
+WAWI_RMS = {15.0: (0.022217, 0.061628, 0.010024, 0.016814, 0.082558, 0.007186),
+            30.0: (0.120292, 0.248096, 0.054579, 0.089292, 0.305438, 0.039589),
+            45.0: (0.303497, 0.508282, 0.153947, 0.224845, 0.590646, 0.111558),
+            60.0: (0.546954, 0.893268, 0.420890, 0.415600, 0.943357, 0.285218)}
 #: wawi's element matrices are consistent (its el_mat_generic), flutterbench's station
 #: forces lumped on the same 71 nodes; wawi's load spectra are computed at 50 frequencies
-#: and interpolated; its RMS printed to 4 decimals (0.00005 is 0.7 % of 0.0072)
+#: and interpolated (the differences are at most 1.1 %, the quarter-span lateral RMS at 15 m/s)
 WAWI_RTOL = 0.02
 #: the one published value outside wawi's tolerance for both codes: the midspan lateral
 #: RMS at 15 m/s (ours and wawi's 17 % above 0.019): held against wawi's only
