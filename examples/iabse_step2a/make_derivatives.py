@@ -16,13 +16,13 @@ only here, in a throw-away environment)::
 
 What the pickle holds (read from it, see README.md): eight measured points per
 derivative in the Politecnico di Milano form, at U/(fB) = 1.3, 1.7, 3.4, 4.5,
-5.7, 10.2, 13.5, 17 for the derivatives of the heave and sway motions and
+5.7, 10.2, 13.5, 17 for the derivatives of the heave motion and
 1.7, 2.2, 3.4, 4.5, 5.7, 10.3, 13.5, 17 for those of the pitch, interpolated
 linearly in v = U/(omega B) with the end values held outside (scipy
 ``interp1d``), then converted to Scanlan's form by the factors -v, v^2 and
-pi/2 (the same construction as step 11c's pickle).  The drag row (P1..P6) is
-quasi-steady: constant Milano coefficients made of the static ones,
-2 (D/B) C_D, (D/B) C_D' and (D/B) C_D' - C_L.
+pi/2 (the same construction as step 11c's pickle).  H5, A5 and the drag row
+(P1..P6) are quasi-steady: constant Milano coefficients made of the static ones,
+2 C_L, 2 C_M, 2 (D/B) C_D, (D/B) C_D' and (D/B) C_D' - C_L.
 
 Signs (README.md, "Signs").  flutterbench's axes: h and the lift downward,
 alpha and the moment nose-up, p and the drag downwind.  The pickle's values at
