@@ -340,15 +340,20 @@ def _search_basis(problem, top, modes):
 class Blocks:
     """How the kept modes were searched (:mod:`.certificate_blocks`)."""
 
-    n: int = 1                 # blocks searched one by one
+    members: tuple = ()        # the blocks (0-based modes of the basis); () for one
     coupling: float = 0.0      # largest relative coupling between two blocks
     ratio: float = 0.0         # largest eps_X ||P_XX^-1||_F checked (below 1/2)
-    members: tuple = ()        # the blocks (0-based modes of the basis)
+
+    @property
+    def n(self) -> int:
+        """Blocks searched one by one."""
+        return max(len(self.members), 1)
 
     def describe(self) -> str:
         if self.n < 2:
             return "one block"
-        return (f"{self.n} blocks of {'+'.join(str(len(b)) for b in self.members)} modes that do not "
+        sizes = "+".join(str(len(b)) for b in self.members)
+        return (f"{self.n} blocks of {sizes} modes that do not "
                 f"couple (relative coupling at most {self.coupling:.2g}; bound at most "
                 f"{self.ratio:.2g} of each block's smallest singular value at its branches)")
 
@@ -378,7 +383,7 @@ def _search_kept(problem, speeds, modes, kept, K, full, A, top, memo=None):
         if not bad:
             found.sort(key=lambda c: c.U)
             return (found, submodel(full, kept), [br for _, brs in per for br in brs],
-                    Blocks(len(blocks), coupling, ratio, tuple(blocks)))
+                    Blocks(tuple(blocks), coupling, ratio))
         log.info("certificate: %d of %d blocks couple more than their bound allows: the "
                  "kept modes searched as one", len(bad), len(blocks))
     found, model, branches, _ = _search(problem, speeds, modes, indices=kept, K=K,
