@@ -46,7 +46,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from .certificate_basis import SCREEN, gershgorin_scaling
+from .certificate_basis import SCREEN, gershgorin_scaling, kept_points, kept_sigma_lower
 
 #: relative coupling below which two kept modes are not joined into one block
 BLOCK_COUPLING = 1e-3
@@ -126,7 +126,6 @@ def block_violations(model, A, K_grid, blocks, branches_of, top):
     if nb < 2:
         return set(), 0.0
     K_grid = np.asarray(K_grid, float)
-    index = {float(k): g for g, k in enumerate(K_grid)}
     beta = float(model.beta)
     mod = bool(model.modified) and beta != 0.0
     # Frobenius norms of the coupling of each block to each other block on the grid
@@ -139,34 +138,14 @@ def block_violations(model, A, K_grid, blocks, branches_of, top):
     coupling = np.minimum(np.sqrt(nb - 1) * rest, norms.sum(axis=2))        # (n, nb)
     bad, ratio = set(), 0.0
     for x, (bmodel, branches) in enumerate(branches_of):
-        pts = {}
-        for br in branches:
-            im = br.w.imag
-            near = np.zeros(len(im), bool)
-            s = np.flatnonzero(np.sign(im[:-1]) != np.sign(im[1:]))
-            near[s] = near[s + 1] = True
-            for t, (Kt, wt) in enumerate(zip(br.K, br.w)):
-                g = index.get(float(Kt))
-                if g is None or near[t] or not wt.real > 0 or \
-                        model.width * wt.real / Kt > top:
-                    continue
-                pts.setdefault(g, []).append(complex(wt))
-        for g, ws in pts.items():
-            wc = np.asarray(ws)
-            w = wc.real
-            eps = w**2 * (1 + beta * w if mod else 1.0) * coupling[g, x]
-            need = eps >= SCREEN * 2 * np.abs(wc) * np.abs(wc.imag)
-            if not need.any():
-                continue
-            C = bmodel.coefficients(float(K_grid[g]))
-            wn = w[need]
-            P = sum((wn ** p)[:, None, None] * np.asarray(Cp)[None] for p, Cp in enumerate(C))
-            try:
-                smin = 1.0 / np.linalg.norm(np.linalg.inv(P), axis=(1, 2))
-            except np.linalg.LinAlgError:
-                smin = np.array([1.0 / np.linalg.norm(np.linalg.pinv(Pk)) for Pk in P])
-            r = eps[need] / np.maximum(smin, 1e-300)
-            ratio = max(ratio, float(np.max(r)))
-            if np.any(r >= 0.5):
-                bad.add(x)
+        g, wc = kept_points(model.width, K_grid, branches, top)
+        w = wc.real
+        eps = w**2 * (1 + beta * w if mod else 1.0) * coupling[g, x]
+        need = eps >= SCREEN * 2 * np.abs(wc) * np.abs(wc.imag)
+        if not need.any():
+            continue
+        r = eps[need] / np.maximum(kept_sigma_lower(bmodel, K_grid, g[need], w[need]), 1e-300)
+        ratio = max(ratio, float(np.max(r)))
+        if np.any(r >= 0.5):
+            bad.add(x)
     return bad, ratio
