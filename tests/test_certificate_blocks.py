@@ -15,7 +15,7 @@ import pytest
 from flutterbench.cases import build_problem
 from flutterbench.solvers import certificate as C
 from flutterbench.solvers import certificate_blocks as cbk
-from flutterbench.solvers.frequency.ksearch import k_grid
+from flutterbench.solvers.frequency.ksearch import GeneralizedModel, k_grid
 from flutterbench.solvers.frequency.modal import ModalBasis
 
 from test_certificate_fast import TOP, lowest, with_weak_mode
@@ -96,7 +96,7 @@ def test_blocks_that_couple_fail_the_check(case1, small_blocks, monkeypatch):
     for b in blocks:
         _, bm, br, _ = C._search(p, [0.0, TOP], nat, indices=b, K=K, lowest=True, full=model)
         per.append((bm, br))
-    bad, r = cbk.block_violations(model, A, K, blocks, per, TOP)
+    bad, r, _ = cbk.block_violations(model, A, K, blocks, per, TOP)
     assert bad and r >= 0.5
     monkeypatch.setattr(cbk, "BLOCK_COUPLING", np.inf)         # every mode alone
     found, _, _, blk = search_kept(p, model, K, nat)
@@ -174,3 +174,54 @@ def test_random_weak_modes_leave_the_lowest_onset_unchanged(case1, small_blocks,
         return
     assert found[0].mode == mode_ref + 1
     np.testing.assert_allclose(found[0].U, U_ref, rtol=1e-7)
+
+
+# --- two blocks whose coupling passes the grid-point bound but moves an onset
+# (found in review): mode X with its own aerodynamic damping, mode Y damped by
+# 2.05 times their coupling; both at 0.5 Hz, modal mass 1e4, Y with a large
+# added stiffness so that their relative coupling is below BLOCK_COUPLING.
+
+def two_close_modes(kind):
+    B, w0, M = 30.0, 2 * np.pi * 0.5, 1e4
+    gam = 0.005 * M
+    eps = 0.028 * gam
+    probe = GeneralizedModel(Mg=M * np.eye(2), Kg=np.diag([w0**2 * M] * 2),
+                               aero=lambda K: (np.zeros((2, 2)),) * 2, width=B)
+    K = k_grid(probe, [0.0, TOP], C.N_K, stable=False)
+    i = int(np.searchsorted(-K, -B * w0 / 100.0))
+    if kind == "crossing":                     # X's own onset just after a grid point
+        bump, KX = 1.0, K[i] * (1 - 1e-3)
+
+        def aero(Kr):
+            return (np.diag([0.0, bump * M]),
+                    np.array([[gam * (KX / Kr - 1), eps], [eps, -2.05 * eps]]))
+    else:                                      # X's damping dips between grid points
+        bump, h = 0.2, np.log(K[i - 1] / K[i])
+        Km = K[i] * np.exp(-0.5 * h)
+        q0, q2 = 0.1 * 0.028, (2.1 - 0.1) * 0.028 / 0.25
+
+        def aero(Kr):
+            t = np.log(Kr / Km) / h
+            return (np.diag([0.0, bump * M]),
+                    np.array([[-gam * (q0 + q2 * t**2), eps], [eps, -2.05 * eps]]))
+    model = GeneralizedModel(Mg=M * np.eye(2), Kg=np.diag([w0**2 * M, w0**2 * M * (1 + bump)]),
+                               aero=aero, width=B)
+    A = np.stack([a + 1j * b for a, b in zip(*model.aero_at(K))])
+    return model, K, A
+
+
+@pytest.mark.parametrize("kind, onset", [("crossing", 101.4944), ("dip", 104.535)])
+def test_a_coupling_that_moves_an_onset_is_not_split(small_blocks, monkeypatch, kind, onset):
+    """Split, X's block would put the onset 1.4 % high (its own crossing, which
+    Newton's method cannot move to the coupled one within 1 %), or find none
+    (X's dip stays above the axis, the coupled one crosses it). The split is
+    not trusted: a branch comes within the coupling's reach of the axis, or
+    its onset is beyond Newton's reach, and the two modes are searched as one
+    block, which finds the onset of a brute-force scan of 20 001 K."""
+    model, K, A = two_close_modes(kind)
+    blocks, rel = cbk.coupling_blocks(A, [0, 1])
+    assert len(blocks) == 2 and rel < cbk.BLOCK_COUPLING      # would be split
+    nat = fake_natural(2, ["X", "Y"])
+    found, _, _, blk = C._search_kept(None, [0.0, TOP], nat, [0, 1], K, model, A, TOP)
+    assert blk.n == 1
+    np.testing.assert_allclose(found[0].U, onset, rtol=1e-4)

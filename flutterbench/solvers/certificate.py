@@ -38,7 +38,7 @@ import numpy as np
 from ..band import CERTIFICATE_FACTOR, flutter_band
 from .certificate_basis import (SetAside, enlarged_modes, kept_violations, partition,
                                 set_aside, submodel)
-from .certificate_blocks import block_violations, coupling_blocks
+from .certificate_blocks import block_violations, coupling_blocks, near_axis
 from .certificate_eigs import values_first
 from .frequency.branches import stable_start
 from .frequency.ksearch import (Branch, branch_dip_onset, branch_onset_state, k_grid,
@@ -379,25 +379,37 @@ def _search_kept(problem, speeds, modes, kept, K, full, A, top, memo=None):
             per.append((bmodel, branches))
             if f:
                 cap = f[0].U if cap is None else min(cap, f[0].U)
-        bad, ratio = block_violations(full, A, K, blocks, per, top)
+        bad, ratio, margin = block_violations(full, A, K, blocks, per, top)
+        found.sort(key=lambda c: c.U)
+        below = found[0].U if found else top
+        kept_model = submodel(full, kept)
         if not bad:
-            found.sort(key=lambda c: c.U)
-            return (found, submodel(full, kept), [br for _, brs in per for br in brs],
+            # a branch near the axis (the coupling could move it across), or an onset
+            # that the coupling moved beyond Newton's reach: not trusted
+            bad = {x for x, (bm, brs) in enumerate(per)
+                   if near_axis(bm, brs, K, margin[:, x], below)}
+        if not bad and found and polished(kept_model, None, range(len(kept)), found,
+                                          strict=True) is None:
+            bad = {-1}
+        if not bad:
+            return (found, kept_model, [br for _, brs in per for br in brs],
                     Blocks(tuple(blocks), coupling, ratio))
-        log.info("certificate: %d of %d blocks couple more than their bound allows: the "
-                 "kept modes searched as one", len(bad), len(blocks))
+        log.info("certificate: the blocks couple more than their bounds allow (%d): the "
+                 "kept modes searched as one", len(bad))
     found, model, branches, _ = _search(problem, speeds, modes, indices=kept, K=K,
                                         lowest=True, full=full, memo=memo)
     return found, model, branches, Blocks()
 
 
-def polished(full, modes, kept, found):
+def polished(full, modes, kept, found, strict=False):
     """The candidates of the kept modes' search, each moved to the onset of
     the whole basis (every mode, the set-aside ones included) by Newton's
     method from it (:func:`onset_newton`): the set-aside modes cannot move a
     kept branch onto the real axis, but they shift its onset slightly (by
     their coupling); the polished onset is that of the search over every
-    mode.  A candidate whose Newton iteration fails is kept as found."""
+    mode.  A candidate whose Newton iteration fails is kept as found (with
+    ``strict``: None is returned).  ``modes`` None: the candidates keep their
+    physical shapes."""
     kept = np.asarray(kept, int)
     n = full.Mg.shape[0]
     out = []
@@ -407,11 +419,13 @@ def polished(full, modes, kept, found):
         q0[kept] = c.q
         hit = onset_newton(full, K0, c.omega, q0)
         if hit is None:
+            if strict:
+                return None
             out.append(c)
             continue
         Kc, wc, q = hit
         out.append(Candidate(float(full.width * wc / Kc), float(wc), c.mode, c.label,
-                             modes.shapes @ q, q))
+                             modes.shapes @ q if modes is not None else c.x, q))
     out.sort(key=lambda c: c.U)
     return out
 

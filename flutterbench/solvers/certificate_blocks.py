@@ -37,8 +37,16 @@ the range (and not at its own crossing), with ``w = Re w_X``, that
 ``eps_X(w)`` is below half of ``1 / ||P_XX(w)^-1||_F`` (a lower bound of
 ``sigma_min``); points where ``eps_X`` is below
 :data:`.certificate_basis.SCREEN` of the first-order estimate ``2 |w| |Im
-w_X|`` pass without the inverse.  If a block fails, the kept modes are
-searched as one block, as without this split.
+w_X|`` pass without the inverse.  That is checked at the grid points only,
+and not where a branch crosses the axis; so the split is also not trusted
+(:func:`near_axis`) where a block's branch comes within ``MARGIN_FACTOR``
+times its first-order shift (about half its relative coupling to the other
+blocks, as a damping ratio) of the real axis without crossing it, at a grid
+point or at the bottom of a dip between grid points, and where a block's
+onset cannot be moved by Newton's method to an onset of all the kept modes
+together (the other blocks' coupling moved it more than that method's 1 %).
+If a block fails any of these, the kept modes are searched as one block, as
+without this split.
 """
 from __future__ import annotations
 
@@ -50,6 +58,9 @@ from .certificate_basis import SCREEN, gershgorin_scaling, kept_points, kept_sig
 
 #: relative coupling below which two kept modes are not joined into one block
 BLOCK_COUPLING = 1e-3
+#: a block's branch within this many times its first-order shift by the other
+#: blocks' coupling of the real axis (damping ratio) makes the split untrusted
+MARGIN_FACTOR = 10.0
 #: blocks smaller than this are joined (smallest first): below it a block's dense
 #: solves cost less than the per-K work around them
 MIN_BLOCK = 16
@@ -121,10 +132,13 @@ def block_violations(model, A, K_grid, blocks, branches_of, top):
         Positions in ``blocks`` of the blocks with a violated point.
     ratio : float
         Largest ``eps_X ||P_XX^-1||_F`` over the points checked.
+    margin : ndarray, shape (n, n_b)
+        Each block's damping-ratio margin on the grid (:func:`near_axis`):
+        ``MARGIN_FACTOR`` times its first-order shift by the others' coupling.
     """
     nb = len(blocks)
     if nb < 2:
-        return set(), 0.0
+        return set(), 0.0, np.zeros((len(K_grid), nb))
     K_grid = np.asarray(K_grid, float)
     beta = float(model.beta)
     mod = bool(model.modified) and beta != 0.0
@@ -136,6 +150,13 @@ def block_violations(model, A, K_grid, blocks, branches_of, top):
                 norms[:, x, y] = np.linalg.norm(A[:, list(bx)][:, :, list(by)], axis=(1, 2))
     rest = np.linalg.norm(norms, axis=2)               # ||A_X,rest||_F
     coupling = np.minimum(np.sqrt(nb - 1) * rest, norms.sum(axis=2))        # (n, nb)
+    # the first-order shift of a block's eigenvalue, as a damping ratio: about
+    # coupling / (2 m_eff); MARGIN_FACTOR for the rest of P's derivative and the grid
+    # (the effective modal mass |Mg_jj + Ks_jj| of the block's modes, smallest, at each K)
+    mg = np.diag(np.asarray(model.Mg, float))
+    m_eff = np.stack([np.abs(mg[list(b)][None, :] + A[:, list(b), list(b)].real).min(axis=1)
+                      for b in blocks], axis=1)                             # (n, nb)
+    margin = MARGIN_FACTOR * 0.5 * coupling / np.maximum(m_eff, 1e-3 * mg.min())
     bad, ratio = set(), 0.0
     for x, (bmodel, branches) in enumerate(branches_of):
         g, wc = kept_points(model.width, K_grid, branches, top)
@@ -148,4 +169,49 @@ def block_violations(model, A, K_grid, blocks, branches_of, top):
         ratio = max(ratio, float(np.max(r)))
         if np.any(r >= 0.5):
             bad.add(x)
-    return bad, ratio
+    return bad, ratio, margin
+
+
+def near_axis(model, branches, K_grid, level, below):
+    """Whether a branch of a block comes within ``level`` (damping ratio
+    ``Im w / |w|``, on the K grid: shape (n,)) of the real axis without
+    crossing it, at a point of the branch (the last one before a crossing
+    aside: there the onset is checked by Newton's method) or at the bottom
+    of a dip between grid points (golden section, as
+    :func:`.frequency.onsets.branch_dip_onset` refines dips), at speeds up
+    to ``below`` (m/s).  There the other blocks' coupling could move it
+    across: the block search is not to be trusted (module docstring)."""
+    from .frequency.branches import solve_near
+    from .frequency.onsets import neutral_within_roundoff
+    from .state import golden_dip, is_dip
+    K_grid = np.asarray(K_grid, float)
+    lev = np.maximum(level, np.maximum(np.r_[level[1:], level[-1]], np.r_[level[0], level[:-1]]))
+    order = np.argsort(K_grid)
+
+    def level_at(K):
+        return np.interp(np.log(K), np.log(K_grid[order]), lev[order])
+
+    for br in branches:
+        w = br.w
+        z = w.imag / np.maximum(np.abs(w), 1e-300)
+        U = model.width * w.real / br.K
+        neg = np.flatnonzero(z < 0)
+        end = neg[0] if len(neg) else len(z)
+        last = end - 1 if len(neg) else end           # the point before the crossing
+        pts = np.arange(last)
+        if np.any((z[pts] < level_at(br.K[pts])) & (U[pts] <= below) & (w.real[pts] > 0)):
+            return True
+        for i in range(1, min(end, len(z) - 1)):
+            if not is_dip(z, i) or 0.9 * np.min(U[i - 1:i + 2]) > below or \
+                    neutral_within_roundoff(model, br, i):
+                continue
+            ref_v, ref_w = br.Q[i - 1], br.w[i - 1]
+
+            def zeta(K):
+                wk, _ = solve_near(model, K, ref_v, ref_w)
+                return wk.imag / abs(wk), None
+
+            if golden_dip(zeta, br.K[i - 1], br.K[i + 1], float(level_at(br.K[i])),
+                          1e-4) is not None:
+                return True
+    return False
