@@ -225,3 +225,32 @@ def test_a_coupling_that_moves_an_onset_is_not_split(small_blocks, monkeypatch, 
     found, _, _, blk = C._search_kept(None, [0.0, TOP], nat, [0, 1], K, model, A, TOP)
     assert blk.n == 1
     np.testing.assert_allclose(found[0].U, onset, rtol=1e-4)
+
+
+@pytest.mark.xfail(strict=True, reason="known limitation (review, 2026-12-20): in a veering "
+                   "of two modes at one frequency the K-search's dip refinement follows the "
+                   "other branch and misses a shallow unstable window (damping ratio -1e-5)")
+def test_a_shallow_window_in_a_veering_is_found():
+    """Two modes at 0.5 Hz coupled strongly enough to stay one block; mode X's
+    damping dips between grid points. A brute-force scan of 20 001 K finds an
+    unstable window from 105.76 to 107.36 m/s (smallest Im w -3.4e-5 rad/s);
+    the K-search over both modes finds no onset.  Strict: when the search
+    finds it, this test fails and is to be turned into a plain one."""
+    B, w0, M = 30.0, 2 * np.pi * 0.5, 1e4
+    gam = 0.005 * M
+    eps = 0.028 * gam
+    probe = GeneralizedModel(Mg=M * np.eye(2), Kg=np.diag([w0**2 * M] * 2),
+                             aero=lambda K: (np.zeros((2, 2)),) * 2, width=B)
+    K = k_grid(probe, [0.0, TOP], C.N_K, stable=False)
+    i = int(np.searchsorted(-K, -B * w0 / 100.0))
+    h = np.log(K[i - 1] / K[i])
+    Km = K[i] * np.exp(-0.6 * h)
+    q0, q2 = 0.3 * 0.028, (2.2 - 0.3) * 0.028 / 0.4**2
+
+    def aero(Kr):
+        t = np.log(Kr / Km) / h
+        return np.zeros((2, 2)), np.array([[-gam * (q0 + q2 * t**2), eps], [eps, -2.05 * eps]])
+
+    model = GeneralizedModel(Mg=M * np.eye(2), Kg=np.diag([w0**2 * M] * 2), aero=aero, width=B)
+    U_ref = lowest(model, TOP)[0]
+    np.testing.assert_allclose(U_ref, 105.758, rtol=1e-3)
