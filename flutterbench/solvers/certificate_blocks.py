@@ -55,6 +55,9 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
 from .certificate_basis import SCREEN, gershgorin_scaling, kept_points, kept_sigma_lower
+from .frequency.branches import solve_near
+from .frequency.onsets import neutral_within_roundoff
+from .state import golden_dip, is_dip
 
 #: relative coupling below which two kept modes are not joined into one block
 BLOCK_COUPLING = 1e-3
@@ -181,9 +184,6 @@ def near_axis(model, branches, K_grid, level, below):
     :func:`.frequency.onsets.branch_dip_onset` refines dips), at speeds up
     to ``below`` (m/s).  There the other blocks' coupling could move it
     across: the block search is not to be trusted (module docstring)."""
-    from .frequency.branches import solve_near
-    from .frequency.onsets import neutral_within_roundoff
-    from .state import golden_dip, is_dip
     K_grid = np.asarray(K_grid, float)
     lev = np.maximum(level, np.maximum(np.r_[level[1:], level[-1]], np.r_[level[0], level[:-1]]))
     order = np.argsort(K_grid)
