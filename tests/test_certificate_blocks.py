@@ -196,9 +196,12 @@ def two_close_modes(kind):
             return (np.diag([0.0, bump * M]),
                     np.array([[gam * (KX / Kr - 1), eps], [eps, -2.05 * eps]]))
     else:                                      # X's damping dips between grid points
-        bump, h = 0.2, np.log(K[i - 1] / K[i])
-        Km = K[i] * np.exp(-0.5 * h)
-        q0, q2 = 0.1 * 0.028, (2.1 - 0.1) * 0.028 / 0.25
+        # (dip: Y with an added stiffness; veering: both modes alike, the dip off-centre)
+        bump, off, bottom, edge = (0.2, 0.0, 0.1, 2.1) if kind == "dip" else \
+            (0.0, 0.1, 0.3, 2.2)
+        h = np.log(K[i - 1] / K[i])
+        Km = K[i] * np.exp(-(0.5 + off) * h)
+        q0, q2 = bottom * 0.028, (edge - bottom) * 0.028 / (0.5 - off)**2
 
         def aero(Kr):
             t = np.log(Kr / Km) / h
@@ -236,21 +239,6 @@ def test_a_shallow_window_in_a_veering_is_found():
     unstable window from 105.76 to 107.36 m/s (smallest Im w -3.4e-5 rad/s);
     the K-search over both modes finds no onset.  Strict: when the search
     finds it, this test fails and is to be turned into a plain one."""
-    B, w0, M = 30.0, 2 * np.pi * 0.5, 1e4
-    gam = 0.005 * M
-    eps = 0.028 * gam
-    probe = GeneralizedModel(Mg=M * np.eye(2), Kg=np.diag([w0**2 * M] * 2),
-                             aero=lambda K: (np.zeros((2, 2)),) * 2, width=B)
-    K = k_grid(probe, [0.0, TOP], C.N_K, stable=False)
-    i = int(np.searchsorted(-K, -B * w0 / 100.0))
-    h = np.log(K[i - 1] / K[i])
-    Km = K[i] * np.exp(-0.6 * h)
-    q0, q2 = 0.3 * 0.028, (2.2 - 0.3) * 0.028 / 0.4**2
-
-    def aero(Kr):
-        t = np.log(Kr / Km) / h
-        return np.zeros((2, 2)), np.array([[-gam * (q0 + q2 * t**2), eps], [eps, -2.05 * eps]])
-
-    model = GeneralizedModel(Mg=M * np.eye(2), Kg=np.diag([w0**2 * M] * 2), aero=aero, width=B)
+    model = two_close_modes("veering")[0]
     U_ref = lowest(model, TOP)[0]
     np.testing.assert_allclose(U_ref, 105.758, rtol=1e-3)

@@ -55,9 +55,8 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
 from .certificate_basis import SCREEN, gershgorin_scaling, kept_points, kept_sigma_lower
-from .frequency.branches import solve_near
-from .frequency.onsets import neutral_within_roundoff
-from .state import golden_dip, is_dip
+from .frequency.onsets import branch_dips
+from .state import golden_dip
 
 #: relative coupling below which two kept modes are not joined into one block
 BLOCK_COUPLING = 1e-3
@@ -181,7 +180,7 @@ def near_axis(model, branches, K_grid, level, below):
     crossing it, at a point of the branch (the last one before a crossing
     aside: there the onset is checked by Newton's method) or at the bottom
     of a dip between grid points (golden section, as
-    :func:`.frequency.onsets.branch_dip_onset` refines dips), at speeds up
+    :func:`.frequency.onsets.branch_dips`, as the K-search refines dips), at speeds up
     to ``below`` (m/s).  There the other blocks' coupling could move it
     across: the block search is not to be trusted (module docstring)."""
     K_grid = np.asarray(K_grid, float)
@@ -201,16 +200,7 @@ def near_axis(model, branches, K_grid, level, below):
         pts = np.arange(last)
         if np.any((z[pts] < level_at(br.K[pts])) & (U[pts] <= below) & (w.real[pts] > 0)):
             return True
-        for i in range(1, min(end, len(z) - 1)):
-            if not is_dip(z, i) or 0.9 * np.min(U[i - 1:i + 2]) > below or \
-                    neutral_within_roundoff(model, br, i):
-                continue
-            ref_v, ref_w = br.Q[i - 1], br.w[i - 1]
-
-            def zeta(K):
-                wk, _ = solve_near(model, K, ref_v, ref_w)
-                return wk.imag / abs(wk), None
-
+        for i, zeta in branch_dips(model, br, below=below):
             if golden_dip(zeta, br.K[i - 1], br.K[i + 1], float(level_at(br.K[i])),
                           1e-4) is not None:
                 return True

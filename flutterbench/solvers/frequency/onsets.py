@@ -136,13 +136,14 @@ def _onset_newton(model: GeneralizedModel, br: Branch, i, tol=1e-14, max_iter=12
     return float(K), complex(w, 0.0), qn
 
 
-def branch_dip_onset(model: GeneralizedModel, br: Branch, tol=1e-9, xtol=1e-4, below=np.inf):
-    """Onset hidden between K grid points: where the branch's damping ratio
-    ``Im(w) / |w|`` has a dip towards zero, minimise it by golden section in K
-    and, if it goes negative, return the onset (K, w, q) as
-    :func:`branch_onset_state` does; None otherwise.  Dips whose speeds
-    ``B Re(w) / K`` are all above ``below`` (m/s; with 10 % for the change of
-    ``Re w`` across the dip) are not searched."""
+def branch_dips(model: GeneralizedModel, br: Branch, tol=1e-9, below=np.inf):
+    """The dips of a branch's damping ratio ``Im(w) / |w|`` towards zero
+    between K grid points, before its first crossing: yields ``(i, zeta)``,
+    the grid point of the dip and ``zeta(K) -> (damping ratio, None)`` of the
+    branch continued from grid point ``i - 1`` (for :func:`.state.golden_dip`
+    between ``br.K[i - 1]``, the stable end, and ``br.K[i + 1]``).  Dips
+    whose speeds ``B Re(w) / K`` are all above ``below`` (m/s; with 10 % for
+    the change of ``Re w`` across the dip) and dips of round-off are left out."""
     w = br.w
     z = w.imag / np.maximum(np.abs(w), 1e-300)
     neg = np.flatnonzero(z < -tol)
@@ -155,18 +156,27 @@ def branch_dip_onset(model: GeneralizedModel, br: Branch, tol=1e-9, xtol=1e-4, b
             continue
         if neutral_within_roundoff(model, br, i):
             continue           # a dip of round-off
-        ref_v, ref_w = br.Q[i - 1], br.w[i - 1]
-        hi, lo = br.K[i - 1], br.K[i + 1]          # descending K: hi is the stable end
 
-        def zeta(K):
+        def zeta(K, ref_v=br.Q[i - 1], ref_w=br.w[i - 1]):
             wk, _ = solve_near(model, K, ref_v, ref_w)
             return wk.imag / abs(wk), None
 
+        yield i, zeta
+
+
+def branch_dip_onset(model: GeneralizedModel, br: Branch, tol=1e-9, xtol=1e-4, below=np.inf):
+    """Onset hidden between K grid points: where the branch's damping ratio
+    ``Im(w) / |w|`` has a dip towards zero (:func:`branch_dips`), minimise it
+    by golden section in K and, if it goes negative, return the onset
+    (K, w, q) as :func:`branch_onset_state` does; None otherwise.  Dips whose
+    speeds are all above ``below`` (m/s) are not searched."""
+    for i, zeta in branch_dips(model, br, tol, below):
+        hi, lo = br.K[i - 1], br.K[i + 1]          # descending K: hi is the stable end
         found = golden_dip(zeta, hi, lo, -tol, xtol)
         if found is None:
             continue
-        Kneg = found[0]
-        hit = root_on_branch(model, Kneg, hi, ref_v, ref_w, lambda w, K: w.imag, 1e-12 * hi)
+        hit = root_on_branch(model, found[0], hi, br.Q[i - 1], br.w[i - 1],
+                             lambda w, K: w.imag, 1e-12 * hi)
         if hit is not None:
             return hit
     return None
